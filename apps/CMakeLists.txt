@@ -1,0 +1,1 @@
+# wmrid command line (not built yet)

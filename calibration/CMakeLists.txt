@@ -1,0 +1,1 @@
+# calibration/ layer: see DESIGN.md §1 (not built yet)

@@ -1,0 +1,1 @@
+# datasets/ layer: readers and writers of the shipped formats (not built yet)

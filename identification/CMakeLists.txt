@@ -1,0 +1,1 @@
+# identification/ layer: see DESIGN.md §1 (not built yet)

@@ -1,0 +1,1 @@
+# report/ layer: see DESIGN.md §1 (not built yet)

@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# wmrid_test(name SOURCES ... DEPS ...): one GoogleTest executable, discovered by CTest, run from
+# the project root so tests can read datasets/ and tests/data/ by relative path.
+function(wmrid_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_DEPS} GTest::gtest GTest::gtest_main)
+  wmrid_set_warnings(${name})
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "WMRID_BIN=$<TARGET_FILE_DIR:wmrid>/wmrid;WMRID_BUILD=${PROJECT_BINARY_DIR}")
+endfunction()
+
+add_subdirectory(models)
+add_subdirectory(datasets)
+add_subdirectory(report)
+add_subdirectory(control)
+add_subdirectory(calibration)
+add_subdirectory(identification)
+add_subdirectory(apps)

@@ -1,0 +1,1 @@
+# tests for calibration/ (none yet)

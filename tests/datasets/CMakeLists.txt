@@ -1,0 +1,1 @@
+# tests for datasets/ (none yet)

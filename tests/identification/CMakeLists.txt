@@ -1,0 +1,1 @@
+# tests for identification/ (none yet)
