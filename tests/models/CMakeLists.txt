@@ -1,1 +1,1 @@
-# models tests (none yet)
+wmrid_test(test_dynamics SOURCES test_dynamics.cpp DEPS wmrid::models Ceres::ceres)

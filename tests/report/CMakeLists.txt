@@ -1,1 +1,2 @@
-# tests for report/ (none yet)
+# tests for report/
+wmrid_test(test_plot SOURCES test_plot.cpp DEPS wmrid::report)
