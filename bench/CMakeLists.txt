@@ -1,1 +1,5 @@
-# Google Benchmark programs (none yet)
+# Google Benchmark programs for the speed figures of the issues. Run from the project root:
+#   ./build/bench/wmrid_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+add_executable(wmrid_bench bench_models.cpp)
+target_link_libraries(wmrid_bench PRIVATE wmrid::models wmrid::datasets benchmark::benchmark)
+wmrid_set_warnings(wmrid_bench)

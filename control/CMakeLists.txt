@@ -1,1 +1,7 @@
-# control/ layer: see DESIGN.md §1 (not built yet)
+# control/ layer: trajectory generation (Ch. 5); controllers and the closed-loop runner join this
+# source list (DESIGN.md §1). opencv_core for the cv::FileStorage spec reader.
+wmrid_layer(NAME control
+  SOURCES
+    src/trajectory.cpp
+    src/runner.cpp
+  DEPS wmrid::models wmrid::datasets opencv_core)

@@ -1,1 +1,10 @@
-# datasets/ layer: readers and writers of the shipped formats (not built yet)
+# datasets/ layer: readers and writers of the shipped formats (DESIGN.md §4): CSV tables, run logs,
+# parameter files (YAML / JSON through cv::FileStorage), atomic output files.
+wmrid_layer(NAME datasets
+  SOURCES
+    src/error.cpp
+    src/atomic_file.cpp
+    src/csv.cpp
+    src/params_io.cpp
+    src/run_log.cpp
+  DEPS wmrid::models opencv_core)

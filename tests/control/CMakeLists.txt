@@ -1,1 +1,2 @@
-# tests for control/ (none yet)
+# tests for control/
+wmrid_test(test_trajectory SOURCES test_trajectory.cpp DEPS wmrid::control)

@@ -1,1 +1,8 @@
-# tests for datasets/ (none yet)
+# datasets/ tests: CSV, run log, parameter files, atomic writes. Fixtures in tests/data/datasets/.
+wmrid_test(datasets_test
+  SOURCES
+    atomic_file_test.cpp
+    csv_test.cpp
+    params_io_test.cpp
+    run_log_test.cpp
+  DEPS wmrid::datasets)

@@ -1,0 +1,22 @@
+// InputError: every problem with user input (files, their lines, cells and keys) that the
+// datasets layer finds. apps/ turns it into exit status 2 (DESIGN.md §7).
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace wmrid {
+
+// what() is "file:line:column: message", "file:line: message", "file: key 'a.b': message" or
+// "file: message", depending on which of line, column and key are known (0 / "" when not).
+struct InputError : std::runtime_error {
+  InputError(std::string file, int line, int column, std::string key, const std::string& message);
+
+  std::string file;
+  int line = 0;
+  int column = 0;
+  std::string key;
+  std::string message;  // the message alone, without the location prefix
+};
+
+}  // namespace wmrid

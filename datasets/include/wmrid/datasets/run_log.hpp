@@ -1,0 +1,47 @@
+// Run log of DESIGN.md §4: one CSV row per control sample, '# format: wmrid-run-log 1'.
+//
+// Metadata: format (required), control_period_s (required, > 0), robot, trajectory, controller,
+// seed (unsigned integer), synthetic (free text: how the log was made), load_present (0/1,
+// true/false); any other metadata is kept in extra_metadata, in file order.
+// Columns: t_s, wheel_{left,right}_rad, dac_{left,right}_V, current_{left,right}_A (required);
+// swing_rad (optional); s_d_m, psi_d_rad, u1_d_mps, u6_d_radps (optional, all four or none).
+// t_s is strictly increasing in steps of control_period_s (1e-6 relative); at least 3 rows.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace wmrid {
+
+struct RunLog {
+  std::string path;  // where it was read from ("" if built in memory)
+  std::string robot, trajectory, controller, synthetic_note;
+  double control_period_s = 0.1;
+  std::uint64_t seed = 0;
+  bool load_present = false;
+  std::vector<std::pair<std::string, std::string>> extra_metadata;
+  std::vector<double> t_s, wheel_left_rad, wheel_right_rad, dac_left_V, dac_right_V, current_left_A, current_right_A;
+  std::vector<double> swing_rad;                               // empty if absent
+  std::vector<double> s_d_m, psi_d_rad, u1_d_mps, u6_d_radps;  // empty if absent (all four or none)
+
+  std::size_t size() const { return t_s.size(); }
+  bool has_swing() const { return !swing_rad.empty(); }
+  bool has_desired() const { return !s_d_m.empty(); }
+};
+
+inline constexpr const char* kRunLogFormat = "wmrid-run-log 1";
+inline constexpr double kRunLogPeriodTolerance = 1e-6;  // relative, on each step of t_s
+inline constexpr std::size_t kRunLogMinRows = 3;
+
+// Throws InputError naming the file and the line (and column or metadata key) of the problem.
+RunLog ReadRunLog(const std::string& path);
+// Throws std::invalid_argument if the columns differ in length, the desired columns are not all
+// four or none, a value is not finite, or metadata would not read back (a clash of an
+// extra_metadata key with a reserved one, a newline).
+std::string FormatRunLog(const RunLog& log);
+void WriteRunLog(const std::string& path, const RunLog& log);
+
+}  // namespace wmrid

@@ -1,0 +1,182 @@
+#include "wmrid/datasets/run_log.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <stdexcept>
+
+#include "wmrid/datasets/atomic_file.hpp"
+#include "wmrid/datasets/csv.hpp"
+#include "wmrid/datasets/error.hpp"
+
+namespace wmrid {
+namespace {
+
+const char* const kRequired[] = {"t_s",        "wheel_left_rad",  "wheel_right_rad", "dac_left_V",
+                                 "dac_right_V", "current_left_A", "current_right_A"};
+const char* const kDesired[] = {"s_d_m", "psi_d_rad", "u1_d_mps", "u6_d_radps"};
+const char* const kReserved[] = {"format", "robot", "trajectory", "controller", "control_period_s",
+                                 "seed", "synthetic", "load_present"};
+
+bool IsReserved(const std::string& key) {
+  for (const char* k : kReserved) {
+    if (key == k) return true;
+  }
+  return false;
+}
+
+// The columns of a log in file order, with their names.
+std::vector<std::pair<const char*, const std::vector<double>*>> Columns(const RunLog& log) {
+  std::vector<std::pair<const char*, const std::vector<double>*>> c = {
+      {"t_s", &log.t_s},
+      {"wheel_left_rad", &log.wheel_left_rad},
+      {"wheel_right_rad", &log.wheel_right_rad},
+      {"dac_left_V", &log.dac_left_V},
+      {"dac_right_V", &log.dac_right_V},
+      {"current_left_A", &log.current_left_A},
+      {"current_right_A", &log.current_right_A}};
+  if (!log.swing_rad.empty()) c.emplace_back("swing_rad", &log.swing_rad);
+  if (!log.s_d_m.empty()) {
+    c.emplace_back("s_d_m", &log.s_d_m);
+    c.emplace_back("psi_d_rad", &log.psi_d_rad);
+    c.emplace_back("u1_d_mps", &log.u1_d_mps);
+    c.emplace_back("u6_d_radps", &log.u6_d_radps);
+  }
+  return c;
+}
+
+}  // namespace
+
+RunLog ReadRunLog(const std::string& path) {
+  CsvReadOptions options;
+  options.required.assign(std::begin(kRequired), std::end(kRequired));
+  const CsvTable t = ReadCsv(path, options);
+
+  RunLog log;
+  log.path = path;
+  const auto meta_error = [&](const char* key, const std::string& message) {
+    return InputError(path, t.MetaLine(key), 0, "", message);
+  };
+  const auto format = t.Meta("format");
+  if (!format) throw InputError(path, 0, 0, "", std::string("missing metadata '# format: ") + kRunLogFormat + "'");
+  if (*format != kRunLogFormat) {
+    throw meta_error("format", "unsupported format '" + *format + "' (expected '" + kRunLogFormat + "')");
+  }
+  const auto period = t.Meta("control_period_s");
+  if (!period) throw InputError(path, 0, 0, "", "missing metadata 'control_period_s'");
+  if (!ParseNumber(*period, &log.control_period_s) || !(log.control_period_s > 0)) {
+    throw meta_error("control_period_s", "control_period_s must be a positive number, got '" + *period + "'");
+  }
+  if (const auto seed = t.Meta("seed")) {
+    const char* end = seed->data() + seed->size();
+    const auto [ptr, ec] = std::from_chars(seed->data(), end, log.seed);
+    if (seed->empty() || ec != std::errc() || ptr != end) {
+      throw meta_error("seed", "seed must be an unsigned integer, got '" + *seed + "'");
+    }
+  }
+  if (const auto load = t.Meta("load_present")) {
+    if (*load == "1" || *load == "true") {
+      log.load_present = true;
+    } else if (*load == "0" || *load == "false") {
+      log.load_present = false;
+    } else {
+      throw meta_error("load_present", "load_present must be 0, 1, true or false, got '" + *load + "'");
+    }
+  }
+  log.robot = t.Meta("robot").value_or("");
+  log.trajectory = t.Meta("trajectory").value_or("");
+  log.controller = t.Meta("controller").value_or("");
+  log.synthetic_note = t.Meta("synthetic").value_or("");
+  for (const auto& kv : t.metadata) {
+    if (!IsReserved(kv.first)) log.extra_metadata.push_back(kv);
+  }
+
+  int desired = 0;
+  std::string missing;
+  for (const char* d : kDesired) {
+    if (t.Has(d)) {
+      ++desired;
+    } else {
+      missing += (missing.empty() ? "'" : ", '") + std::string(d) + "'";
+    }
+  }
+  if (desired != 0 && desired != 4) {
+    throw InputError(path, t.header_line, 0, "",
+                     "desired trajectory columns must be all four or none: missing " + missing);
+  }
+  if (t.rows() < kRunLogMinRows) {
+    throw InputError(path, t.header_line, 0, "",
+                     "a run log needs at least " + std::to_string(kRunLogMinRows) + " rows, this one has " +
+                         std::to_string(t.rows()));
+  }
+
+  log.t_s = t.Column("t_s");
+  log.wheel_left_rad = t.Column("wheel_left_rad");
+  log.wheel_right_rad = t.Column("wheel_right_rad");
+  log.dac_left_V = t.Column("dac_left_V");
+  log.dac_right_V = t.Column("dac_right_V");
+  log.current_left_A = t.Column("current_left_A");
+  log.current_right_A = t.Column("current_right_A");
+  if (t.Has("swing_rad")) log.swing_rad = t.Column("swing_rad");
+  if (desired == 4) {
+    log.s_d_m = t.Column("s_d_m");
+    log.psi_d_rad = t.Column("psi_d_rad");
+    log.u1_d_mps = t.Column("u1_d_mps");
+    log.u6_d_radps = t.Column("u6_d_radps");
+  }
+
+  const double T = log.control_period_s;
+  for (std::size_t i = 1; i < log.t_s.size(); ++i) {
+    const double dt = log.t_s[i] - log.t_s[i - 1];
+    const int line = t.row_line[i];
+    const std::string step = "t_s " + FormatNumber(log.t_s[i]) + " after " + FormatNumber(log.t_s[i - 1]);
+    if (!(dt > 0)) throw InputError(path, line, 0, "", "t_s not strictly increasing: " + step);
+    if (std::abs(dt - T) > kRunLogPeriodTolerance * T) {
+      if (dt > 1.5 * T) {
+        throw InputError(path, line, 0, "",
+                         "gap in t_s: " + step + " (" + FormatNumber(dt / T) + " control periods of " +
+                             FormatNumber(T) + " s)");
+      }
+      throw InputError(path, line, 0, "",
+                       "mismatched control period: " + step + ", step " + FormatNumber(dt) +
+                           " s but control_period_s is " + FormatNumber(T));
+    }
+  }
+  return log;
+}
+
+std::string FormatRunLog(const RunLog& log) {
+  const bool d0 = log.s_d_m.empty(), d1 = log.psi_d_rad.empty(), d2 = log.u1_d_mps.empty(), d3 = log.u6_d_radps.empty();
+  if (!(d0 == d1 && d1 == d2 && d2 == d3)) {
+    throw std::invalid_argument("FormatRunLog: desired trajectory columns must be all four or none");
+  }
+  if (!std::isfinite(log.control_period_s) || !(log.control_period_s > 0)) {
+    throw std::invalid_argument("FormatRunLog: control_period_s must be positive");
+  }
+  std::vector<std::pair<std::string, std::string>> meta = {
+      {"format", kRunLogFormat},
+      {"robot", log.robot},
+      {"trajectory", log.trajectory},
+      {"controller", log.controller},
+      {"control_period_s", FormatNumber(log.control_period_s)},
+      {"seed", std::to_string(log.seed)},
+      {"load_present", log.load_present ? "true" : "false"}};
+  if (!log.synthetic_note.empty()) meta.emplace_back("synthetic", log.synthetic_note);
+  for (const auto& kv : log.extra_metadata) {
+    if (IsReserved(kv.first)) throw std::invalid_argument("FormatRunLog: extra metadata '" + kv.first + "' is reserved");
+    meta.push_back(kv);
+  }
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> columns;
+  for (const auto& [name, values] : Columns(log)) {
+    if (values->size() != log.t_s.size()) {
+      throw std::invalid_argument(std::string("FormatRunLog: column '") + name + "' has another length");
+    }
+    header.emplace_back(name);
+    columns.push_back(*values);
+  }
+  return FormatCsv(meta, header, columns);
+}
+
+void WriteRunLog(const std::string& path, const RunLog& log) { WriteFileAtomic(path, FormatRunLog(log)); }
+
+}  // namespace wmrid
