@@ -1,1 +1,3 @@
-# tests for apps/ (none yet)
+# End-to-end tests of the wmrid command line.
+wmrid_test(test_cli_simulate SOURCES test_cli_simulate.cpp DEPS wmrid::datasets)
+add_dependencies(test_cli_simulate wmrid)

@@ -6,3 +6,4 @@ wmrid_test(datasets_test
     params_io_test.cpp
     run_log_test.cpp
   DEPS wmrid::datasets)
+wmrid_test(concic3_test SOURCES concic3_test.cpp DEPS wmrid::datasets wmrid::control wmrid::models)
