@@ -126,15 +126,27 @@ inline void Say(bool json_mode, const std::string& text) {
 }
 
 // Progress lines go to stderr.
-inline void Progress(const std::string& text) { std::fprintf(stderr, "%s\n", text.c_str()); }
+inline void Progress(const std::string& text) {
+  std::fflush(stdout);  // keep stdout and stderr in order on a terminal
+  std::fprintf(stderr, "%s\n", text.c_str());
+}
 
 // Each subcommand registers itself here (one file each: cmd_<name>.cpp).
 // DEVELOPMENT ONLY: weak until every command file is linked.
+__attribute__((weak)) void AddDemoCommand(CLI::App& app);       // cmd_demo.cpp
+__attribute__((weak)) void AddCompareCommand(CLI::App& app);    // cmd_compare.cpp
 __attribute__((weak)) void AddSimulateCommand(CLI::App& app);   // cmd_simulate.cpp
 __attribute__((weak)) void AddCalibrateCommand(CLI::App& app);  // cmd_calibrate.cpp
 __attribute__((weak)) void AddTrajectoryCommand(CLI::App& app); // cmd_trajectory.cpp
 __attribute__((weak)) void AddRunCommand(CLI::App& app);        // cmd_run.cpp
 __attribute__((weak)) void AddScoreCommand(CLI::App& app);      // cmd_score.cpp
 __attribute__((weak)) void AddIdentifyCommand(CLI::App& app);   // cmd_identify.cpp
+
+
+// Registers every subcommand on `app`.
+void AddAllCommands(CLI::App& app);
+// Parses and runs one command line, mapping failures to the exit statuses above.
+int RunCommandLine(int argc, char** argv);
+int RunCommandLine(const std::vector<std::string>& args);  // without the program name
 
 }  // namespace wmrid::app

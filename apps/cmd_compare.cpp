@@ -1,0 +1,83 @@
+// wmrid compare: re-score PD / FF / CT built from "before" and "after" parameters against the
+// oracle (controllers from the plant's own parameters), same plant, same seeds (issue 6).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "common.hpp"
+#include "compare_output.hpp"
+#include "wmrid/control/compare.hpp"
+#include "wmrid/datasets/params_io.hpp"
+
+namespace wmrid::app {
+namespace {
+
+struct CompareArgs {
+  std::string plant, before, after, calibration, out;
+  std::string trajectories = "SL_1,SL_2,LC_1,LC_2";
+  std::string controllers = "PD,FF,CT";
+  std::uint64_t seed = 1;
+  bool plant_is_model = false;
+  bool json = false;
+};
+
+std::vector<std::string> SplitList(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  if (out.empty()) throw BadArgument("empty list: '" + s + "'");
+  return out;
+}
+
+void RunCompare(const CompareArgs& a) {
+  RobotConfig plant = ReadParams(a.plant);
+  RobotConfig before = ReadParams(a.before);
+  RobotConfig after = ReadParams(a.after);
+  if (!a.calibration.empty()) {
+    ApplyParamOverlay(a.calibration, before);
+    ApplyParamOverlay(a.calibration, after);
+  }
+  if (!a.out.empty()) PrepareOutputFolder(a.out);
+  CompareOptions o;
+  o.trajectories = SplitList(a.trajectories);
+  o.controllers = SplitList(a.controllers);
+  o.seed = a.seed;
+  Progress("compare: " + std::to_string(o.trajectories.size() * o.controllers.size() * 3) + " closed-loop runs on " +
+           a.plant + (a.plant_is_model ? " (an identified model used as the plant: differences are predictions)" : ""));
+  const CompareResult res = Compare(plant, before, after, o);
+  CompareSources src{a.plant, a.before, a.after, a.plant_is_model};
+  const std::string text = FormatCompareTables(res, o, src);
+  if (!a.out.empty()) WriteCompareOutputs(res, o, src, a.out);
+  if (a.json) {
+    PrintJson(CompareJson(res, o, src));
+    Say(true, text);
+  } else {
+    Say(false, text);
+  }
+}
+
+}  // namespace
+
+void AddCompareCommand(CLI::App& app) {
+  auto args = std::make_shared<CompareArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "compare", "Re-score PD/FF/CT with controllers from --before and --after parameters against the oracle");
+  sub->add_option("--plant", args->plant, "plant parameter file (the truth, or an identified model)")->required();
+  sub->add_option("--before", args->before, "controller parameters before (e.g. nominal)")->required();
+  sub->add_option("--after", args->after, "controller parameters after (e.g. identified)")->required();
+  sub->add_option("--calibration", args->calibration, "calibration file applied on top of --before and --after");
+  sub->add_option("--trajectories", args->trajectories, "comma-separated presets or trajectory files")->capture_default_str();
+  sub->add_option("--controllers", args->controllers, "comma-separated: PD, CPD, FF, CT, JCT, FFOL (FF table open loop)")
+      ->capture_default_str();
+  sub->add_option("--out", args->out, "folder for the tables, JSON, FF tables and plots");
+  sub->add_option("--seed", args->seed, "base seed of the plant's disturbance and noise")->capture_default_str();
+  sub->add_flag("--plant-is-model", args->plant_is_model,
+                "the plant is an identified model, not the robot: the before/after difference is a prediction");
+  sub->add_flag("--json", args->json, "print the results as JSON on stdout");
+  sub->callback([args] { RunCompare(*args); });
+}
+
+}  // namespace wmrid::app
