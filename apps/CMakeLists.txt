@@ -1,7 +1,15 @@
 # The wmrid command line: thin subcommands that parse arguments and call the layers.
 add_executable(wmrid
   main.cpp
-  cmd_simulate.cpp)
-target_link_libraries(wmrid PRIVATE wmrid::models wmrid::datasets wmrid::control CLI11::CLI11)
+  app.cpp
+  cmd_demo.cpp
+  cmd_compare.cpp
+  compare_output.cpp
+  cmd_simulate.cpp
+  cmd_calibrate.cpp
+  cmd_trajectory.cpp
+  cmd_run.cpp
+  cmd_score.cpp)
+target_link_libraries(wmrid PRIVATE wmrid::models wmrid::datasets wmrid::control wmrid::calibration wmrid::report CLI11::CLI11)
 wmrid_set_warnings(wmrid)
 install(TARGETS wmrid EXPORT wmridTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -16,6 +16,7 @@ struct SimulateArgs {
   std::string params, calibration, commands, log;
   std::uint64_t seed = 1;
   double settle_s = 0;
+  double initial_swing_rad = 0;
   bool no_load = false;
   bool json = false;
 };
@@ -41,6 +42,10 @@ void RunSimulate(const SimulateArgs& a, const std::string& command_line) {
   o.samples = static_cast<int>(t.size()) + static_cast<int>(std::lround(a.settle_s / T));
   o.trajectory = "open-loop:" + a.commands;
   o.synthetic_note = "simulated: " + command_line;
+  if (a.initial_swing_rad != 0) {
+    if (!cfg.physical.load.present) throw BadArgument("--initial-swing needs a load (the parameter file has load.present: 0)");
+    o.initial.swing_rad = a.initial_swing_rad;
+  }
   const RunResult r = RunClosedLoop(cfg, ctrl, o);
   WriteRunLog(a.log, r.log);
 
@@ -81,10 +86,15 @@ void AddSimulateCommand(CLI::App& app) {
   sub->add_option("--seed", args->seed, "seed of the floor disturbance and sensor noise");
   sub->add_option("--settle", args->settle_s, "seconds to keep simulating with 0 V after the table");
   sub->add_flag("--no-load", args->no_load, "simulate without the suspended load");
+  sub->add_option("--initial-swing", args->initial_swing_rad, "swing angle the load is released from [rad]")
+      ->check(CLI::Range(-1.5, 1.5));
   sub->add_flag("--json", args->json, "print a JSON summary on stdout");
   sub->callback([args, &app] {
     std::string cmd = "wmrid simulate --params " + args->params + " --commands " + args->commands +
-                      " --log " + args->log + " --seed " + std::to_string(args->seed);
+                      " --log " + args->log + " --seed " + std::to_string(args->seed) +
+                      (args->settle_s != 0 ? " --settle " + CLI::detail::to_string(args->settle_s) : "") +
+                      (args->no_load ? " --no-load" : "") +
+                      (args->initial_swing_rad != 0 ? " --initial-swing " + CLI::detail::to_string(args->initial_swing_rad) : "");
     (void)app;
     RunSimulate(*args, cmd);
   });

@@ -3,3 +3,6 @@
 add_executable(wmrid_bench bench_models.cpp)
 target_link_libraries(wmrid_bench PRIVATE wmrid::models wmrid::datasets benchmark::benchmark)
 wmrid_set_warnings(wmrid_bench)
+add_executable(wmrid_bench_control bench_control.cpp)
+target_link_libraries(wmrid_bench_control PRIVATE wmrid::control wmrid::datasets benchmark::benchmark)
+wmrid_set_warnings(wmrid_bench_control)

@@ -1,1 +1,12 @@
-# calibration/ layer: see DESIGN.md §1 (not built yet)
+# calibration/ layer: Ceres fits of the bench calibrations of thesis Appendix B (DESIGN.md §1):
+# DAC - amplifier lines, no-load actuator friction curves, the torque constant; the synthetic
+# bench-data generator and the B.1 - B.6 style figures.
+wmrid_layer(NAME calibration
+  SOURCES
+    src/robust_fit.cpp
+    src/amplifier.cpp
+    src/noload.cpp
+    src/bench_generator.cpp
+    src/plots.cpp
+    src/calibration_output.cpp
+  DEPS wmrid::models wmrid::datasets wmrid::report Ceres::ceres)

@@ -4,4 +4,10 @@ wmrid_layer(NAME control
   SOURCES
     src/trajectory.cpp
     src/runner.cpp
+    src/reference.cpp
+    src/controllers.cpp
+    src/feasibility.cpp
+    src/scores.cpp
+    src/tuning.cpp
+    src/compare.cpp
   DEPS wmrid::models wmrid::datasets opencv_core)

@@ -36,6 +36,12 @@ RunResult RunClosedLoop(const RobotConfig& plant_cfg, Controller& controller, co
     if (log.load_present) log.swing_rad.push_back(s.measurement.swing_rad);
     res.peak_clamped_samples += info.peak_clamped;
     res.over_continuous_samples += info.over_continuous;
+    // QuantizeDac saturates at the end codes: within one LSB of the range is "at the clamp".
+    const double lsb = 2 * plant_cfg.sensors.dac_range_V / std::ldexp(1.0, static_cast<int>(plant_cfg.sensors.dac_bits));
+    res.dac_clamped_samples += std::abs(info.dac_left_V) >= plant_cfg.sensors.dac_range_V - 1.5 * lsb ||
+                               std::abs(info.dac_right_V) >= plant_cfg.sensors.dac_range_V - 1.5 * lsb;
+    res.peak_dac_V[0] = std::max(res.peak_dac_V[0], std::abs(info.dac_left_V));
+    res.peak_dac_V[1] = std::max(res.peak_dac_V[1], std::abs(info.dac_right_V));
     res.peak_current_A[0] = std::max(res.peak_current_A[0], std::abs(info.current_left_A));
     res.peak_current_A[1] = std::max(res.peak_current_A[1], std::abs(info.current_right_A));
   }

@@ -24,11 +24,11 @@ load:
    inertia_kgm2: [ 0.2022, 0.2022, 0.196 ]
    pivot_damping_Nms: 0.2
 tire:
-   rolling_coefficient: 0.006
+   rolling_coefficient: 0.004
    speed_coefficient_s_per_m: 0.4
 drive:
    left:
-      torque_constant_Nm_per_A: 0.1360
+      torque_constant_Nm_per_A: 0.1290
       noload_current_A:
          forward: [ 0.6232, 0.0737, -0.0021 ]
          reverse: [ -0.5951, 0.0599, 0.0015 ]
@@ -41,7 +41,7 @@ drive:
       armature_resistance_ohm: 0.602
       stiction_torque_Nm: 0.05
    right:
-      torque_constant_Nm_per_A: 0.1360
+      torque_constant_Nm_per_A: 0.1290
       noload_current_A:
          forward: [ 0.5476, 0.0561, -0.0014 ]
          reverse: [ -0.4798, 0.0547, 0.0013 ]
@@ -63,6 +63,6 @@ sensors:
    dac_range_V: 10.0
 disturbance:
    torque_std_Nm: 0.03
-   correlation_time_s: 0.5
+   correlation_time_s: 0.05
 control:
    period_s: 0.1

@@ -1,1 +1,10 @@
-# tests for calibration/ (none yet)
+# calibration/ tests: residuals and fit statistics, the amplifier and no-load fits, the shipped
+# bench data against thesis Appendix B, and the `wmrid calibrate` command line (needs WMRID_BIN).
+wmrid_test(test_calibration
+  SOURCES
+    test_robust_fit.cpp
+    test_amplifier_noload.cpp
+    test_shipped_data.cpp
+  DEPS wmrid::calibration wmrid::datasets)
+wmrid_test(test_calibrate_cli SOURCES test_calibrate_cli.cpp DEPS wmrid::datasets)
+add_dependencies(test_calibrate_cli wmrid)

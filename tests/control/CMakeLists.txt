@@ -1,2 +1,6 @@
 # tests for control/
 wmrid_test(test_trajectory SOURCES test_trajectory.cpp DEPS wmrid::control)
+wmrid_test(test_controllers SOURCES test_controllers.cpp DEPS wmrid::control)
+wmrid_test(test_scores SOURCES test_scores.cpp DEPS wmrid::control)
+wmrid_test(test_cli_control SOURCES test_cli_control.cpp DEPS wmrid::control)
+add_dependencies(test_cli_control wmrid)

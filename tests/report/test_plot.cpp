@@ -296,3 +296,18 @@ TEST(SavePng, MissingFolderThrowsNamingPathAndLeavesNothing) {
 
 }  // namespace
 }  // namespace wmrid::plot
+
+#include "wmrid/report/html.hpp"
+
+TEST(HtmlReport, EscapesAndKeepsStructure) {
+  wmrid::report::HtmlReport r("a <b> & c");
+  r.Heading("Calibration");
+  r.Table({"name", "value"}, {{"gain <A/V>", "1.2675"}}, "cap");
+  r.Image("plots/x.png", "fig \"1\"");
+  const std::string html = r.Render();
+  EXPECT_NE(html.find("<title>a &lt;b&gt; &amp; c</title>"), std::string::npos);
+  EXPECT_NE(html.find("<td>gain &lt;A/V&gt;</td><td class=\"num\">1.2675</td>"), std::string::npos);
+  EXPECT_NE(html.find("src=\"plots/x.png\""), std::string::npos);
+  EXPECT_NE(html.find("alt=\"fig &quot;1&quot;\""), std::string::npos);
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+}

@@ -73,6 +73,8 @@ struct RunResult {
   int peak_clamped_samples = 0;
   int over_continuous_samples = 0;
   double peak_current_A[2] = {0, 0};     // largest |I| per drive
+  int dac_clamped_samples = 0;           // samples with a DAC channel at its end code (+-range)
+  double peak_dac_V[2] = {0, 0};         // largest |DAC volts| written per drive
 };
 
 RunResult RunClosedLoop(const RobotConfig& plant, Controller& controller, const RunOptions& options);

@@ -1,0 +1,22 @@
+// Figures like thesis Figs. B.1 - B.6: the points by branch or direction, the fitted curve, the
+// equation with its sigma in a notes box, and a residual panel underneath.
+#pragma once
+
+#include <string>
+
+#include "wmrid/calibration/amplifier.hpp"
+#include "wmrid/calibration/noload.hpp"
+#include "wmrid/report/plot.hpp"
+
+namespace wmrid::calibration {
+
+// "1.26752 +/- 0.00011": the value to the decimal of the sigma's second significant digit.
+std::string FormatValueStd(double value, double std);
+
+plot::Figure AmplifierFigure(const AmplifierData& data, const AmplifierFit& fit);
+// One direction of a motor set (+1 forward, -1 reverse); the fit must hold that direction.
+plot::Figure NoloadFigure(const NoloadData& data, const NoloadFit& fit, int direction);
+// The back-EMF line V - I R_a = K_t w over both directions.
+plot::Figure TorqueConstantFigure(const NoloadData& data, const NoloadFit& fit);
+
+}  // namespace wmrid::calibration

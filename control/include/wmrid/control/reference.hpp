@@ -1,0 +1,60 @@
+// The desired motion a controller tracks, at any instant: a Chapter 5 trajectory evaluated
+// exactly, or a DESIGN.md §4 desired trajectory table (e.g. written by `wmrid trajectory`)
+// interpolated between its rows. After the end it holds the final pose at rest (§7.3.1: the
+// loop runs on for 10 s so the controllers settle), before 0 the start pose.
+//
+// Also here: how a trajectory's load becomes the robot's (DESIGN.md §5: the preset's load
+// overrides `load.present` of a parameter file).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "wmrid/control/trajectory.hpp"
+#include "wmrid/models/params.hpp"
+
+namespace wmrid {
+
+class Reference {
+ public:
+  explicit Reference(Trajectory trajectory);
+  // Rows at t = 0, dt, 2 dt, ... (dt > 0); s, psi by cubic Hermite on (s, u1), (psi, u6), the
+  // speeds by Hermite on (u, du), the accelerations linearly. Throws std::invalid_argument for
+  // fewer than 2 rows, non-uniform or non-finite times.
+  Reference(std::string name, std::vector<DesiredState> rows, LoadSpec load = {});
+
+  DesiredState At(double t_s) const;
+  const std::string& name() const { return name_; }
+  const LoadSpec& load() const { return load_; }
+  double duration_s() const { return duration_s_; }
+  const Trajectory* trajectory() const { return trajectory_ ? &*trajectory_ : nullptr; }
+
+ private:
+  std::string name_;
+  LoadSpec load_;
+  double duration_s_ = 0;
+  std::optional<Trajectory> trajectory_;
+  std::vector<DesiredState> rows_;
+  double dt_ = 0;
+};
+
+// A DESIGN.md §4 desired trajectory table: columns t_s, s_m, psi_rad, u1_mps, u6_radps,
+// du1_mps2, du6_radps2 (x_m, y_m and the joint columns are ignored); t_s from 0 in uniform steps.
+// Optional metadata: `trajectory` (the name), `load_mass_kg`, `load_arm_length_m`,
+// `load_pivot_height_m` (all three or none). Throws InputError naming file, line and column.
+Reference ReadReferenceCsv(const std::string& path);
+
+// The preset name, else a DESIGN.md §4 table (*.csv), else a YAML/JSON spec (ReadTrajectorySpec).
+Reference LoadReference(const std::string& name_or_path);
+
+// Gives `config` the trajectory's load: load.present from the spec; when present, its mass, arm
+// and pivot height, with the file's principal inertias scaled by the mass ratio (the same discs,
+// more of them: App. C) when the file has a load mass. Pivot offset and damping stay the file's.
+void ApplyLoad(const LoadSpec& load, RobotConfig* config);
+
+// Control samples for a trajectory of `duration_s` plus `settle_s` (§7.3.1: 10 s):
+// rows k T for k = 0 .. ceil((duration + settle) / T).
+int RunSamples(double duration_s, double period_s, double settle_s = 10.0);
+
+}  // namespace wmrid

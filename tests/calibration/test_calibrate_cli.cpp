@@ -1,0 +1,209 @@
+// `wmrid calibrate` end to end (WMRID_BIN): the shipped folder, the calibration file applied as an
+// overlay, --json, the generator, and every bad input of issue 4 (exit 2, a message naming the
+// place, no output left behind).
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "wmrid/datasets/params_io.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int status = -1;
+  std::string out, err;
+};
+
+std::string Bin() {
+  const char* b = std::getenv("WMRID_BIN");
+  return b ? b : "";
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream f(path);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+CliRun Wmrid(const std::string& args) {
+  // One folder per process: ctest -j runs the tests of this file side by side.
+  const fs::path dir = fs::path(::testing::TempDir()) / ("wmrid_cli_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string out = (dir / "stdout").string(), err = (dir / "stderr").string();
+  const std::string cmd = Bin() + " " + args + " >" + out + " 2>" + err;
+  const int rc = std::system(cmd.c_str());
+  CliRun r;
+  r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  r.out = Slurp(out);
+  r.err = Slurp(err);
+  return r;
+}
+
+class CalibrateCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (Bin().empty()) GTEST_SKIP() << "WMRID_BIN not set";
+    dir_ = fs::path(::testing::TempDir()) /
+           ("calibrate_cli_" + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  std::string Write(const std::string& name, const std::string& text) {
+    const std::string p = (dir_ / name).string();
+    std::ofstream(p) << text;
+    return p;
+  }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+TEST_F(CalibrateCli, AllOnShippedDataWritesAnOverlayThatApplies) {
+  const std::string out = Path("cal.yaml"), plots = Path("plots");
+  const CliRun r = Wmrid("calibrate all --dir datasets/concic3/calibration --out " + out + " --plot-dir " + plots + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_FALSE(r.out.empty());
+  EXPECT_EQ(r.out.front(), '{');
+  EXPECT_NE(r.out.find("\"fits\""), std::string::npos);
+  EXPECT_NE(r.out.find("\"drive.left.amplifier.gain_A_per_V\""), std::string::npos);
+  EXPECT_NE(r.out.find("\"drive.right.noload_current_A.reverse\""), std::string::npos);
+  EXPECT_NE(r.out.find("\"drive.left.torque_constant_Nm_per_A\""), std::string::npos);
+  EXPECT_NE(r.out.find("\"std_note\""), std::string::npos);
+  for (const char* png : {"AMP_A.png", "AMP_B.png", "Set_A_forward.png", "Set_A_reverse.png", "Set_B_forward.png",
+                          "Set_B_reverse.png", "Set_A_torque_constant.png", "Set_B_torque_constant.png"}) {
+    EXPECT_TRUE(fs::exists(fs::path(plots) / png)) << png;
+  }
+  wmrid::RobotConfig c = wmrid::ReadParams("datasets/concic3/nominal.yaml");
+  wmrid::ParamStd s;
+  wmrid::ApplyParamOverlay(out, c, &s);
+  EXPECT_NEAR(c.physical.left.amplifier_gain_A_per_V, 1.2675, 0.002 * 1.2675);
+  EXPECT_NEAR(c.physical.right.amplifier_offset_A, -0.0584, 0.005);
+  const double kt_truth = wmrid::ReadParams("datasets/concic3/truth.yaml").physical.left.torque_constant_Nm_per_A;
+  EXPECT_NEAR(c.physical.left.torque_constant_Nm_per_A, kt_truth, 0.01 * kt_truth);
+  EXPECT_NEAR(c.physical.right.noload_forward_A[0], 0.5476, 0.03);
+  ASSERT_EQ(s.std.count("drive.left.amplifier.gain_A_per_V"), 1u);
+  EXPECT_GT(s.std["drive.left.amplifier.gain_A_per_V"][0], 0.0);
+  EXPECT_EQ(s.std["drive.right.noload_current_A.forward"].size(), 3u);
+}
+
+TEST_F(CalibrateCli, AmpAndNoloadSubcommands) {
+  CliRun r = Wmrid("calibrate amp --data datasets/concic3/calibration/AMP_B.csv --out " + Path("amp.json"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("AMP_B (right drive)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("hysteresis"), std::string::npos);
+  EXPECT_TRUE(fs::exists(Path("amp.json")));
+  r = Wmrid("calibrate noload --data datasets/concic3/calibration/Set_A_forward.csv --data "
+            "datasets/concic3/calibration/Set_A_reverse.csv --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("\"drive.left.noload_current_A.forward\""), std::string::npos);
+  EXPECT_NE(r.out.find("\"friction_power_W\""), std::string::npos);
+}
+
+TEST_F(CalibrateCli, GenerateIsReproducible) {
+  fs::create_directories(Path("a"));
+  const CliRun r = Wmrid("calibrate generate --truth datasets/concic3/truth.yaml --out-dir " + Path("a") + " --seed 1997");
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* f : {"AMP_A.csv", "AMP_B.csv", "Set_A_forward.csv", "Set_A_reverse.csv", "Set_B_forward.csv",
+                        "Set_B_reverse.csv"}) {
+    EXPECT_EQ(Slurp(Path(std::string("a/") + f)), Slurp(std::string("datasets/concic3/calibration/") + f)) << f;
+  }
+}
+
+const char* kAmpHead = "# amplifier: AMP_A\ndac_V,current_A,branch\n";
+
+std::string GoodAmpRows() {
+  std::string s;
+  for (int v = 0; v <= 8; ++v) s += std::to_string(v) + "," + std::to_string(1.2675 * v - 0.0094) + ",up\n";
+  for (int v = 7; v >= -8; --v) s += std::to_string(v) + "," + std::to_string(1.2675 * v - 0.0094 + 0.001) + ",down\n";
+  return s;
+}
+
+// Exit 2, the message holds `where`, and --out was not created.
+void ExpectBadInput(const CliRun& r, const std::string& where, const std::string& out) {
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find(where), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out)) << out;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+}
+
+TEST_F(CalibrateCli, NonNumericCellNamesLineAndColumn) {
+  const std::string f = Write("amp.csv", std::string(kAmpHead) + "0,0.0,up\n1,1.2x,up\n2,2.5,up\n3,3.8,up\n");
+  ExpectBadInput(Wmrid("calibrate amp --data " + f + " --out " + Path("o.yaml")), f + ":4:3", Path("o.yaml"));
+}
+
+TEST_F(CalibrateCli, NanAndInfinityAreRejected) {
+  const std::string f = Write("amp.csv", std::string(kAmpHead) + "0,0.0,up\n1,nan,up\n2,2.5,up\n3,3.8,up\n");
+  ExpectBadInput(Wmrid("calibrate amp --data " + f + " --out " + Path("o.yaml")), f + ":4:", Path("o.yaml"));
+  const std::string g = Write("nl.csv", "# motor_set: Set_A\n# armature_resistance_ohm: 0.602\n# gear_ratio: 9.9\n"
+                                        "voltage_V,current_A,wheel_speed_radps\n1,0.7,inf\n");
+  ExpectBadInput(Wmrid("calibrate noload --data " + g + " --out " + Path("o.yaml")), g + ":5:", Path("o.yaml"));
+}
+
+TEST_F(CalibrateCli, FewerPointsThanCoefficients) {
+  const std::string f = Write("nl.csv", "# motor_set: Set_A\n# armature_resistance_ohm: 0.602\n# gear_ratio: 9.9\n"
+                                        "voltage_V,current_A,wheel_speed_radps\n0.6,0.7,1\n1.0,0.8,2\n1.4,0.9,3\n");
+  ExpectBadInput(Wmrid("calibrate noload --data " + f + " --out " + Path("o.yaml")), "at least 4 points",
+                 Path("o.yaml"));
+  const std::string g = Write("amp.csv", std::string(kAmpHead) + "1,1.26,up\n2,2.53,up\n");
+  ExpectBadInput(Wmrid("calibrate amp --data " + g + " --out " + Path("o.yaml")), g, Path("o.yaml"));
+}
+
+TEST_F(CalibrateCli, SingleBranchIsAWarningNotAnError) {
+  std::string rows;
+  for (int v = -8; v <= 8; ++v) rows += std::to_string(v) + "," + std::to_string(1.2675 * v - 0.0094) + ",up\n";
+  const std::string f = Write("amp.csv", std::string(kAmpHead) + rows);
+  const CliRun r = Wmrid("calibrate amp --data " + f + " --out " + Path("o.yaml"));
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("hysteresis not tested"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(Path("o.yaml")));
+}
+
+TEST_F(CalibrateCli, AllPointsSaturated) {
+  const std::string f = Write("amp.csv", std::string(kAmpHead) +
+                                             "20,25.00,up\n21,25.00,up\n22,25.01,up\n-20,-25.00,down\n-21,-25.01,down\n"
+                                             "-22,-25.00,down\n");
+  ExpectBadInput(Wmrid("calibrate amp --data " + f + " --out " + Path("o.yaml")), "clamp", Path("o.yaml"));
+}
+
+TEST_F(CalibrateCli, MissingAndDuplicateColumns) {
+  const std::string f = Write("amp.csv", "# amplifier: AMP_A\ndac_V,branch\n0,up\n1,up\n2,up\n");
+  ExpectBadInput(Wmrid("calibrate amp --data " + f + " --out " + Path("o.yaml")), "current_A", Path("o.yaml"));
+  const std::string g = Write("dup.csv", "# amplifier: AMP_A\ndac_V,current_A,dac_V\n0,0,0\n1,1.26,1\n2,2.5,2\n");
+  ExpectBadInput(Wmrid("calibrate amp --data " + g + " --out " + Path("o.yaml")), "duplicate column", Path("o.yaml"));
+}
+
+TEST_F(CalibrateCli, MissingMetadataKeyIsNamed) {
+  const std::string f = Write("nl.csv", "# motor_set: Set_A\n# gear_ratio: 9.9\nvoltage_V,current_A,wheel_speed_radps\n"
+                                        "0.6,0.7,1\n1.0,0.8,2\n1.4,0.9,3\n1.8,1.0,4\n");
+  ExpectBadInput(Wmrid("calibrate noload --data " + f + " --out " + Path("o.yaml")), "armature_resistance_ohm",
+                 Path("o.yaml"));
+  const std::string g = Write("amp.csv", "dac_V,current_A\n" + std::string("0,0\n1,1.26\n2,2.53\n"));
+  ExpectBadInput(Wmrid("calibrate amp --data " + g + " --out " + Path("o.yaml")), "amplifier", Path("o.yaml"));
+}
+
+TEST_F(CalibrateCli, BadBranchWordAndBadOutputFolder) {
+  const std::string f = Write("amp.csv", std::string(kAmpHead) + "0,0,up\n1,1.26,sideways\n2,2.53,up\n");
+  ExpectBadInput(Wmrid("calibrate amp --data " + f + " --out " + Path("o.yaml")), f + ":4:3", Path("o.yaml"));
+  const std::string g = Write("good.csv", std::string(kAmpHead) + GoodAmpRows());
+  ExpectBadInput(Wmrid("calibrate amp --data " + g + " --out " + Path("nowhere/o.yaml")), "does not exist",
+                 Path("nowhere/o.yaml"));
+}
+
+TEST_F(CalibrateCli, ExistingOutputIsLeftAsItWasOnBadInput) {
+  const std::string out = Write("o.yaml", "robot: concic3\n");
+  const std::string f = Write("amp.csv", std::string(kAmpHead) + "0,0.0,up\n1,x,up\n2,2.5,up\n");
+  const CliRun r = Wmrid("calibrate amp --data " + f + " --out " + out);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(Slurp(out), "robot: concic3\n");
+}
+
+}  // namespace
