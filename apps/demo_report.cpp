@@ -1,0 +1,236 @@
+#include "demo_report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <opencv2/core.hpp>
+#include <sstream>
+
+#include "wmrid/datasets/atomic_file.hpp"
+#include "wmrid/models/dynamics.hpp"
+#include "wmrid/report/html.hpp"
+
+namespace wmrid::app {
+namespace {
+
+std::string Num(double v, int sig = 5) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%.*g", sig, v);
+  return b;
+}
+
+// Values of every schema key of a config, by dotted name with [i] for vector entries.
+std::map<std::string, double> Flatten(const RobotConfig& c) {
+  std::map<std::string, double> out;
+  RobotParams<double> p = c.physical;
+  ForEachPhysical(p, [&](const char* name, double* v, int n, Domain) {
+    for (int i = 0; i < n; ++i) out[n == 1 ? name : std::string(name) + "[" + std::to_string(i) + "]"] = v[i];
+  });
+  return out;
+}
+
+std::map<std::string, double> FlattenStd(const ParamStd& s) {
+  std::map<std::string, double> out;
+  for (const auto& [k, v] : s.std)
+    for (std::size_t i = 0; i < v.size(); ++i) out[v.size() == 1 ? k : k + "[" + std::to_string(i) + "]"] = v[i];
+  return out;
+}
+
+std::string Z(double value, double target, double sigma) {
+  if (!(sigma > 0)) return "";
+  char b[32];
+  std::snprintf(b, sizeof b, "%+.2f", (value - target) / sigma);
+  return b;
+}
+
+std::string Pct(double value, double target) {
+  if (target == 0) return "";
+  char b[32];
+  std::snprintf(b, sizeof b, "%+.2f %%", 100 * (value - target) / target);
+  return b;
+}
+
+}  // namespace
+
+std::string FormatSummaryTable(const SummaryTable& t) {
+  std::vector<std::size_t> w(t.header.size(), 0);
+  for (std::size_t i = 0; i < t.header.size(); ++i) w[i] = t.header[i].size();
+  for (const auto& r : t.rows)
+    for (std::size_t i = 0; i < r.size() && i < w.size(); ++i) w[i] = std::max(w[i], r[i].size());
+  std::ostringstream os;
+  os << t.title << "\n";
+  auto line = [&](const std::vector<std::string>& cells) {
+    os << " ";
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      const std::string c = i < cells.size() ? cells[i] : "";
+      if (i == 0) os << ' ' << c << std::string(w[i] - c.size(), ' ');
+      else os << "  " << std::string(w[i] - c.size(), ' ') << c;
+    }
+    os << "\n";
+  };
+  line(t.header);
+  for (const auto& r : t.rows) line(r);
+  for (const auto& n : t.notes) os << "  " << n << "\n";
+  return os.str();
+}
+
+SummaryTable CalibrationSummary(const RobotConfig& nominal, const RobotConfig& truth, const std::string& file) {
+  RobotConfig fitted = nominal;
+  ParamStd st;
+  ApplyParamOverlay(file, fitted, &st);
+  const auto n = Flatten(nominal), t = Flatten(truth), f = Flatten(fitted);
+  SummaryTable tab;
+  tab.title = "Calibration: bench coefficients +- sigma (" + file + ")";
+  tab.header = {"coefficient", "thesis App. B", "truth (synthetic)", "fitted", "sigma", "z vs App. B", "z vs truth"};
+  for (const auto& [key, sigma] : FlattenStd(st)) {
+    if (key.find("peak_current") != std::string::npos) continue;
+    const bool thesis_has = key.find("torque_constant") == std::string::npos;  // K_t: derived, not in App. B
+    tab.rows.push_back({key, thesis_has ? Num(n.at(key)) : "(not given)", Num(t.at(key)), Num(f.at(key), 6),
+                        Num(sigma, 2), thesis_has ? Z(f.at(key), n.at(key), sigma) : "", Z(f.at(key), t.at(key), sigma)});
+  }
+  tab.notes.push_back("left drive = AMP_A / Set_A, right = AMP_B / Set_B; sigma from ceres::Covariance scaled by the "
+                      "residual variance; the bench data are synthetic, generated from truth.yaml (App. B lines and curves)");
+  return tab;
+}
+
+SummaryTable IdentificationSummary(const RobotConfig& nominal, const RobotConfig& truth, const std::string& file,
+                                   const std::string& json, std::vector<std::string>* remarks) {
+  ParamStd st;
+  const RobotConfig id = ReadParams(file, &st);
+  const auto n = Flatten(nominal), t = Flatten(truth), v = Flatten(id);
+  SummaryTable tab;
+  tab.title = "Identification: parameters +- sigma (" + file + ")";
+  tab.header = {"parameter", "nominal", "truth", "identified", "sigma", "error vs truth", "z vs truth"};
+  // Base combinations first (from the JSON when it has them, for their sigma).
+  std::map<std::string, std::pair<double, double>> json_params;
+  if (!json.empty() && std::filesystem::exists(json)) {
+    try {
+      cv::FileStorage fs(json, cv::FileStorage::READ | cv::FileStorage::FORMAT_JSON);
+      const cv::FileNode params = fs["parameters"];
+      if (params.isMap()) {
+        for (auto it = params.begin(); it != params.end(); ++it) {
+          const cv::FileNode p = *it;
+          if (p.isMap() && p["value"].isReal() && p["std"].isReal())
+            json_params[p.name()] = {static_cast<double>(p["value"]), static_cast<double>(p["std"])};
+        }
+      }
+      const cv::FileNode ni = fs["not_identifiable"];
+      if (ni.isSeq() && remarks)
+        for (auto it = ni.begin(); it != ni.end(); ++it) {
+          const cv::FileNode e = *it;
+          if (e.isString()) remarks->push_back("not identifiable from these runs (held at its nominal value): " +
+                                                static_cast<std::string>(e));
+          else if (e.isMap() && e["name"].isString())
+            remarks->push_back("not identifiable from these runs: " + static_cast<std::string>(e["name"]) +
+                               (e["reason"].isString() ? " (" + static_cast<std::string>(e["reason"]) + ")" : ""));
+        }
+      const cv::FileNode warn = fs["warnings"];
+      if (warn.isSeq() && remarks)
+        for (auto it = warn.begin(); it != warn.end(); ++it)
+          if ((*it).isString()) remarks->push_back(static_cast<std::string>(*it));
+    } catch (const cv::Exception&) {
+      if (remarks) remarks->push_back("(could not read " + json + ")");
+    }
+  }
+  struct Base {
+    const char* name;
+    double (*f)(const RobotParams<double>&);
+  };
+  const Base bases[] = {
+      {"base.effective_mass_kg", [](const RobotParams<double>& p) { return EffectiveMass(p); }},
+      {"base.effective_yaw_inertia_kgm2", [](const RobotParams<double>& p) { return EffectiveYawInertia(p); }},
+      {"base.load_first_moment_kgm", [](const RobotParams<double>& p) { return p.load.mass_kg * p.load.arm_length_m; }},
+      {"base.load_swing_inertia_kgm2",
+       [](const RobotParams<double>& p) { return p.load.inertia_kgm2[0] + p.load.mass_kg * p.load.arm_length_m * p.load.arm_length_m; }},
+  };
+  for (const auto& b : bases) {
+    const double vn = b.f(nominal.physical), vt = b.f(truth.physical), vi = b.f(id.physical);
+    const auto it = json_params.find(b.name);
+    const double s = it != json_params.end() ? it->second.second : NAN;
+    tab.rows.push_back({b.name, Num(vn), Num(vt), Num(vi, 6), std::isfinite(s) ? Num(s, 2) : "", Pct(vi, vt),
+                        std::isfinite(s) ? Z(vi, vt, s) : ""});
+  }
+  for (const auto& [key, sigma] : FlattenStd(st)) {
+    if (key.rfind("drive.", 0) == 0) continue;  // the calibration's, not identified here
+    tab.rows.push_back({key, Num(n.at(key)), Num(t.at(key)), Num(v.at(key), 6), Num(sigma, 2), Pct(v.at(key), t.at(key)),
+                        Z(v.at(key), t.at(key), sigma)});
+  }
+  tab.notes.push_back("truth.yaml is the answer key of the synthetic data; on a real robot only the nominal column exists");
+  return tab;
+}
+
+SummaryTable TrackingSummary(const CompareResult& r, const CompareOptions& o) {
+  SummaryTable tab;
+  tab.title = "Tracking: RMS path-length error [mm], controllers from nominal (before), identified (after), truth (oracle)";
+  tab.header = {"trajectory", "controller", "before", "after", "oracle", "after/before", "after/oracle", "issue-6 check"};
+  for (const auto& t : o.trajectories) {
+    for (const auto& c : o.controllers) {
+      const CompareRun* b = r.Find(t, c, ParamSet::kBefore);
+      const CompareRun* a = r.Find(t, c, ParamSet::kAfter);
+      const CompareRun* q = r.Find(t, c, ParamSet::kOracle);
+      if (!b || !a || !q) continue;
+      const double eb = b->indices.path_length_m.rms, ea = a->indices.path_length_m.rms, eq = q->indices.path_length_m.rms;
+      std::string check;
+      const bool near_oracle = ea <= std::max(1.15 * eq, eq + 0.002);
+      if (c == "FF") check = (ea <= eb / 3 && near_oracle) ? "pass" : "FAIL";
+      else if (c == "CT") check = near_oracle ? "pass" : "FAIL";
+      char rb[32], ra[32];
+      std::snprintf(rb, sizeof rb, "%.2f", ea / eb);
+      std::snprintf(ra, sizeof ra, "%.2f", ea / eq);
+      tab.rows.push_back({t, c, Num(1e3 * eb, 3), Num(1e3 * ea, 3), Num(1e3 * eq, 3), rb, ra, check});
+    }
+  }
+  tab.notes.push_back("checks (issue 6): FF after <= before/3 and after <= max(1.15 oracle, oracle + 2 mm); CT after <= "
+                      "max(1.15 oracle, oracle + 2 mm); same seeds for the three parameter sets");
+  return tab;
+}
+
+void WriteHtmlReport(const ReportInputs& in) {
+  report::HtmlReport h("wmrid: CONCIC III calibration, identification and re-scored tracking");
+  auto table = [&](const SummaryTable& t) {
+    h.Table(t.header, t.rows, t.title, 1);
+    for (const auto& n : t.notes) h.Paragraph(n);
+  };
+  h.Note("Every measurement in this report is SYNTHETIC: the bench data and the logged runs were simulated from "
+         "datasets/concic3/truth.yaml (the thesis's own hypothesis made concrete: inertia at nominal/1.2, tire "
+         "friction x2), with the commands and seeds in each data folder's README. Re-scoring runs the controllers on " +
+         std::string(in.plant_is_model ? "an IDENTIFIED MODEL standing in for the robot: the before/after differences "
+                                         "are predictions, not measurements." :
+                                         "that same truth plant, which a real robot would replace."));
+  h.Heading("What was measured");
+  h.List({"Bench calibrations (thesis App. B): DAC voltage against amplifier current for AMP_A and AMP_B, ramped up "
+          "and down in both polarities; voltage-mode no-load runs of Set_A and Set_B forward and reverse (voltage, "
+          "current, hand-tachometer wheel speed).",
+          "Logged runs (10 Hz): SL_1, SL_2, LC_1, LC_2 under PD, FF and CT built from the nominal parameters, plus a "
+          "swing-release run with the robot at rest. Columns: encoder wheel angles, DAC volts, current read-back, swing "
+          "angle."});
+  h.Heading("1. Calibration");
+  table(in.calibration);
+  for (const auto& p : in.calibration_plots) h.Image(p, p, 900);
+  h.Heading("2. Identification");
+  table(in.identification);
+  if (!in.identification_remarks.empty()) {
+    h.Heading("What the data can and cannot determine", 3);
+    h.List(in.identification_remarks);
+  }
+  for (const auto& p : in.identification_plots) h.Image(p, p, 900);
+  h.Heading("3. Tracking before and after");
+  table(in.tracking);
+  h.Heading("The thesis's explanation, tested", 3);
+  h.Paragraph(in.thesis_pattern);
+  for (const auto& p : in.compare_plots) h.Image(p, p, 1000);
+  h.Heading("Full tracking tables (thesis layout)", 3);
+  h.Preformatted(in.compare_text);
+  h.Heading("Assumptions");
+  h.List({"The model is the thesis's Eq. 3.74 with the departures listed in the project README (wheel loads with the "
+          "traction moment, smoothed friction signs below 1 mm/s).",
+          "Controllers use one set of gains for all (thesis §8.2.2), tuned on SL_1 on the nominal model.",
+          "The torque constant comes from the no-load bench runs (V - I R_a = K_t w): currents alone cannot separate "
+          "mass from torque constant.",
+          "Generated in " + Num(in.seconds, 3) + " s by `wmrid demo`."});
+  WriteFileAtomic((std::filesystem::path(in.out_dir) / "report.html").string(), h.Render());
+}
+
+}  // namespace wmrid::app
