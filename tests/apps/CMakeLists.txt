@@ -1,3 +1,5 @@
 # End-to-end tests of the wmrid command line.
 wmrid_test(test_cli_simulate SOURCES test_cli_simulate.cpp DEPS wmrid::datasets)
 add_dependencies(test_cli_simulate wmrid)
+wmrid_test(test_compare_demo SOURCES test_compare_demo.cpp DEPS wmrid::control wmrid::datasets)
+add_dependencies(test_compare_demo wmrid)
