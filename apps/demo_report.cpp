@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 #include <opencv2/core.hpp>
+#include <regex>
 #include <sstream>
 
 #include "wmrid/datasets/atomic_file.hpp"
@@ -107,12 +108,15 @@ SummaryTable IdentificationSummary(const RobotConfig& nominal, const RobotConfig
   std::map<std::string, std::pair<double, double>> json_params;
   if (!json.empty() && std::filesystem::exists(json)) {
     try {
-      cv::FileStorage fs(json, cv::FileStorage::READ | cv::FileStorage::FORMAT_JSON);
-      const cv::FileNode params = fs["parameters"];
-      if (params.isMap()) {
+      // OpenCV's JSON parser rejects `null` (written for values that are not finite): read them as strings.
+      const std::string text = std::regex_replace(ReadFileBytes(json), std::regex("\\bnull\\b"), "\"null\"");
+      cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_JSON);
+      for (const char* section : {"parameters", "base"}) {
+        const cv::FileNode params = fs[section];
+        if (!params.isMap()) continue;
         for (auto it = params.begin(); it != params.end(); ++it) {
           const cv::FileNode p = *it;
-          if (p.isMap() && p["value"].isReal() && p["std"].isReal())
+          if (p.isMap() && p["value"].isReal() && (p["std"].isReal() || p["std"].isInt()))
             json_params[p.name()] = {static_cast<double>(p["value"]), static_cast<double>(p["std"])};
         }
       }
@@ -144,12 +148,17 @@ SummaryTable IdentificationSummary(const RobotConfig& nominal, const RobotConfig
       {"base.load_first_moment_kgm", [](const RobotParams<double>& p) { return p.load.mass_kg * p.load.arm_length_m; }},
       {"base.load_swing_inertia_kgm2",
        [](const RobotParams<double>& p) { return p.load.inertia_kgm2[0] + p.load.mass_kg * p.load.arm_length_m * p.load.arm_length_m; }},
+      {"base.load_pendulum_frequency_radps",
+       [](const RobotParams<double>& p) {
+         const double F = p.load.mass_kg * p.load.arm_length_m;
+         return std::sqrt(kGravity_mps2 * F / (p.load.inertia_kgm2[0] + F * p.load.arm_length_m));
+       }},
   };
   for (const auto& b : bases) {
     const double vn = b.f(nominal.physical), vt = b.f(truth.physical), vi = b.f(id.physical);
     const auto it = json_params.find(b.name);
     const double s = it != json_params.end() ? it->second.second : NAN;
-    tab.rows.push_back({b.name, Num(vn), Num(vt), Num(vi, 6), std::isfinite(s) ? Num(s, 2) : "", Pct(vi, vt),
+    tab.rows.push_back({b.name, Num(vn), Num(vt), Num(vi, 6), s == 0 ? "held" : std::isfinite(s) ? Num(s, 2) : "", Pct(vi, vt),
                         std::isfinite(s) ? Z(vi, vt, s) : ""});
   }
   for (const auto& [key, sigma] : FlattenStd(st)) {
