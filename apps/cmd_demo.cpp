@@ -86,8 +86,26 @@ void RunDemo(const DemoArgs& a) {
   rep.thesis_pattern = CheckThesisPattern(cr).summary;
   rep.compare_text = FormatCompareTables(cr, co, src);
   rep.calibration_plots = Pngs(fs::path(o) / "calibration", o);
-  rep.identification_plots = Pngs(fs::path(o) / "identification", o);
+  for (const char* run : {"LC_2_FF_equation_error", "LC_2_FF_simulation", "swing_release_simulation"}) {
+    const fs::path p = fs::path(o) / "identification" / (std::string(run) + ".png");
+    if (fs::exists(p)) rep.identification_plots.push_back(fs::relative(p, o).generic_string());
+  }
   for (const auto& p : compare_plots) rep.compare_plots.push_back("compare/" + p);
+  {
+    // Headline lines for the top of the report, from the tables themselves.
+    int pass = 0, checks = 0;
+    for (const auto& row : rep.tracking.rows)
+      if (!row.back().empty()) checks++, pass += row.back() == "pass";
+    rep.summary.push_back("Tracking: " + std::to_string(pass) + " of " + std::to_string(checks) +
+                          " before/after acceptance checks pass (FF to a third of its nominal error and within 15 % or 2 mm "
+                          "of the oracle; CT within 15 % or 2 mm of its oracle).");
+    for (const auto& row : rep.identification.rows)
+      if (row[0] == "base.effective_mass_kg" || row[0] == "base.effective_yaw_inertia_kgm2" ||
+          row[0] == "tire.rolling_coefficient")
+        rep.summary.push_back("Identified " + row[0] + " = " + row[3] + " +- " + row[4] + " (nominal " + row[1] +
+                              ", truth " + row[2] + ", error " + row[5] + ").");
+    rep.summary.push_back(rep.thesis_pattern.substr(0, rep.thesis_pattern.find(" Ratios:")));
+  }
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   Progress("\n== 4. report");

@@ -198,6 +198,11 @@ SummaryTable TrackingSummary(const CompareResult& r, const CompareOptions& o) {
 
 void WriteHtmlReport(const ReportInputs& in) {
   report::HtmlReport h("wmrid: CONCIC III calibration, identification and re-scored tracking");
+  auto caption = [](const std::string& path) {
+    std::string c = std::filesystem::path(path).stem().string();
+    std::replace(c.begin(), c.end(), '_', ' ');
+    return c + " (" + path + ")";
+  };
   auto table = [&](const SummaryTable& t) {
     h.Table(t.header, t.rows, t.title, 1);
     for (const auto& n : t.notes) h.Paragraph(n);
@@ -208,6 +213,8 @@ void WriteHtmlReport(const ReportInputs& in) {
          std::string(in.plant_is_model ? "an IDENTIFIED MODEL standing in for the robot: the before/after differences "
                                          "are predictions, not measurements." :
                                          "that same truth plant, which a real robot would replace."));
+  h.Heading("Summary");
+  h.List(in.summary);
   h.Heading("What was measured");
   h.List({"Bench calibrations (thesis App. B): DAC voltage against amplifier current for AMP_A and AMP_B, ramped up "
           "and down in both polarities; voltage-mode no-load runs of Set_A and Set_B forward and reverse (voltage, "
@@ -217,25 +224,30 @@ void WriteHtmlReport(const ReportInputs& in) {
           "angle."});
   h.Heading("1. Calibration");
   table(in.calibration);
-  for (const auto& p : in.calibration_plots) h.Image(p, p, 900);
+  for (const auto& p : in.calibration_plots) h.Image(p, caption(p), 800);
   h.Heading("2. Identification");
   table(in.identification);
   if (!in.identification_remarks.empty()) {
     h.Heading("What the data can and cannot determine", 3);
     h.List(in.identification_remarks);
   }
-  for (const auto& p : in.identification_plots) h.Image(p, p, 900);
+  h.Paragraph("Measured against model for a lane change under FF, and the free swing; every run's plots are in "
+              "identification/ beside this report, with identification.txt.");
+  for (const auto& p : in.identification_plots) h.Image(p, caption(p), 900);
   h.Heading("3. Tracking before and after");
   table(in.tracking);
   h.Heading("The thesis's explanation, tested", 3);
   h.Paragraph(in.thesis_pattern);
-  for (const auto& p : in.compare_plots) h.Image(p, p, 1000);
+  for (const auto& p : in.compare_plots) h.Image(p, caption(p), 1000);
   h.Heading("Full tracking tables (thesis layout)", 3);
   h.Preformatted(in.compare_text);
   h.Heading("Assumptions");
   h.List({"The model is the thesis's Eq. 3.74 with the departures listed in the project README (wheel loads with the "
           "traction moment, smoothed friction signs below 1 mm/s).",
           "Controllers use one set of gains for all (thesis §8.2.2), tuned on SL_1 on the nominal model.",
+          "Known limit: the equation-error sigma underestimates the seed-to-seed spread of the estimates (about 0.6 "
+          "of it for the effective mass, C_f, D_f and the load mass over 50 seeds, measured with "
+          "wmrid_bench_identification --seeds 50); read the intervals as optimistic.",
           "The torque constant comes from the no-load bench runs (V - I R_a = K_t w): currents alone cannot separate "
           "mass from torque constant.",
           "Generated in " + Num(in.seconds, 3) + " s by `wmrid demo`."});

@@ -38,6 +38,7 @@ struct ReportInputs {
   std::string out_dir;                       // the report is out_dir/report.html; paths relative to it
   SummaryTable calibration, identification, tracking;
   std::vector<std::string> identification_remarks;
+  std::vector<std::string> summary;          // headline findings, one line each
   std::vector<std::string> calibration_plots, identification_plots, compare_plots;  // relative paths
   std::string thesis_pattern;
   std::string compare_text;
