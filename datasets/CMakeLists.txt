@@ -6,5 +6,6 @@ wmrid_layer(NAME datasets
     src/atomic_file.cpp
     src/csv.cpp
     src/params_io.cpp
+    src/structured_file.cpp
     src/run_log.cpp
   DEPS wmrid::models opencv_core)

@@ -1,1 +1,9 @@
-# identification/ layer: see DESIGN.md §1 (not built yet)
+# identification/ layer: Ceres problems over logged runs (DESIGN.md §1, issue 5). equation_error.cpp
+wmrid_layer(NAME identification
+  SOURCES
+    src/parameters.cpp
+    src/config.cpp
+    src/common.cpp
+    src/equation_error.cpp
+    src/validation.cpp
+  DEPS wmrid::models wmrid::datasets wmrid::report wmrid::control Ceres::ceres)

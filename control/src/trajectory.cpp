@@ -1,5 +1,7 @@
 #include "wmrid/control/trajectory.hpp"
 
+#include "wmrid/datasets/structured_file.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -471,26 +473,9 @@ std::string Stem(const std::string& path) {
 
 Trajectory ReadTrajectorySpec(const std::string& path) {
   const SpecReader reader(path);
-  std::ifstream probe(path);
-  if (!probe) reader.Fail("", "cannot open the file");
-  std::string first_line;
-  std::getline(probe, first_line);
   const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
-  if (!json && first_line.rfind("%YAML", 0) != 0) {
-    reader.Fail("", "a YAML spec must start with the line \"%YAML:1.0\" (cv::FileStorage)", 1, 1);
-  }
   cv::FileStorage fs;
-  try {
-    fs.open(path, cv::FileStorage::READ);
-  } catch (const cv::Exception& e) {
-    // OpenCV's parse errors read "...'<file>(<line>): <what>'"; keep the line and the what.
-    static const std::regex kAt(R"(\((\d+)\): ([^']*))");
-    std::smatch m;
-    const std::string msg = e.what();
-    if (std::regex_search(msg, m, kAt)) reader.Fail("", m[2].str(), std::stoi(m[1].str()));
-    reader.Fail("", "cv::FileStorage could not parse the file: " + msg);
-  }
-  if (!fs.isOpened()) reader.Fail("", "cv::FileStorage could not open the file");
+  OpenStructuredFile(path, json, &fs);
   return reader.Read(fs.root(), Stem(path));
 }
 

@@ -231,6 +231,12 @@ CsvTable ParseCsv(const std::string& path, std::string_view content, const CsvRe
       throw InputError(path, number, CharColumn(lines[i], cr), "",
                        "carriage return inside a line (line ends must be LF or CRLF)");
     }
+    // A second BOM (files concatenated or saved twice) would glue U+FEFF to a column name.
+    const std::size_t bom = lines[i].find(kBom);
+    if (bom != std::string_view::npos) {
+      throw InputError(path, number, CharColumn(lines[i], bom), "",
+                       "byte order mark (U+FEFF) inside the file: only one, at the very start, is allowed");
+    }
     if (IsBlank(lines[i])) throw InputError(path, number, 0, "", "blank line");
   }
 
@@ -271,6 +277,10 @@ CsvTable ParseCsv(const std::string& path, std::string_view content, const CsvRe
   for (std::size_t c = 0; c < names.size(); ++c) {
     const int col = CharColumn(head, names[c].offset);
     if (names[c].text.empty()) throw InputError(path, table.header_line, col, "", "empty column name");
+    // "# ..." at the start of a line is metadata: such a name would not survive a write and re-read.
+    if (names[c].text.front() == '#') {
+      throw InputError(path, table.header_line, col, "", "a column name must not start with '#'");
+    }
     if (names[c].text.find('"') != std::string_view::npos) {
       throw InputError(path, table.header_line, col, "", "quoted fields are not supported");
     }
@@ -324,6 +334,12 @@ CsvTable ParseCsv(const std::string& path, std::string_view content, const CsvRe
       const std::string& name = table.header[c];
       if (cell.text.empty()) throw InputError(path, number, col, "", "empty cell in column '" + name + "'");
       if (is_text[c]) {
+        // The characters FormatCsv refuses in a text cell: a cell it could not write back.
+        const std::size_t odd = cell.text.find_first_of(";\t\"");
+        if (odd != std::string_view::npos) {
+          throw InputError(path, number, CharColumn(line, cell.offset + odd), "",
+                           "text cell in column '" + name + "' holds ';', a tab or a quote");
+        }
         txt[c]->emplace_back(cell.text);
         continue;
       }

@@ -9,6 +9,7 @@
 #include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/datasets/csv.hpp"
 #include "wmrid/datasets/error.hpp"
+#include "wmrid/datasets/structured_file.hpp"
 
 namespace wmrid {
 namespace {
@@ -138,61 +139,8 @@ void Walk(const std::string& path, const cv::FileNode& map, const std::string& p
   }
 }
 
-// Line and text of a FileStorage parse error: "...(LINE): message" in e.func or e.msg.
-bool FindLineMark(const std::string& s, int* line, std::string* message) {
-  for (auto close = s.rfind("): "); close != std::string::npos && close > 0;
-       close = close > 0 ? s.rfind("): ", close - 1) : std::string::npos) {
-    std::size_t open = close;
-    while (open > 0 && std::isdigit(static_cast<unsigned char>(s[open - 1]))) --open;
-    if (open == close || open == 0 || s[open - 1] != '(') continue;
-    *line = std::stoi(s.substr(open, close - open));
-    const std::size_t start = close + 3;
-    *message = s.substr(start, s.find_first_of("'\n", start) - start);
-    return true;
-  }
-  return false;
-}
-
-void DescribeCvError(const cv::Exception& e, int* line, std::string* message) {
-  if (FindLineMark(e.func, line, message) || FindLineMark(e.msg, line, message)) return;
-  *line = 0;
-  *message = e.err.empty() ? std::string("cannot parse") : e.err;
-}
-
 void Parse(const std::string& path, Parsed* p) {
-  const Format format = FormatOfPath(path);
-  std::string text = ReadFileBytes(path);
-  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.erase(0, 3);
-  const auto first = text.find_first_not_of(" \t\r\n");
-  if (first == std::string::npos) throw InputError(path, 0, 0, "", "empty file");
-  int added_lines = 0;
-  if (format == Format::kYaml) {
-    // OpenCV detects YAML by its directive and accepts only the "%YAML:1.x" spelling.
-    if (text.compare(0, 5, "%YAML") == 0) {
-      text.replace(0, text.find('\n'), "%YAML:1.0");
-    } else if (text.compare(0, 3, "---") == 0) {
-      text.insert(0, "%YAML:1.0\n");
-      added_lines = 1;
-    } else {
-      text.insert(0, "%YAML:1.0\n---\n");
-      added_lines = 2;
-    }
-  } else if (text[first] != '{') {
-    int line = 1;
-    for (std::size_t i = 0; i < first; ++i) line += text[i] == '\n';
-    throw InputError(path, line, 0, "", "expected a JSON object starting with '{'");
-  }
-  const char* kind = format == Format::kYaml ? "malformed YAML: " : "malformed JSON: ";
-  try {
-    p->fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY |
-                         (format == Format::kYaml ? cv::FileStorage::FORMAT_YAML : cv::FileStorage::FORMAT_JSON));
-  } catch (const cv::Exception& e) {
-    int line = 0;
-    std::string message;
-    DescribeCvError(e, &line, &message);
-    throw InputError(path, line > added_lines ? line - added_lines : 0, 0, "", kind + message);
-  }
-  if (!p->fs.isOpened()) throw InputError(path, 0, 0, "", std::string(kind) + "cannot parse");
+  OpenStructuredFile(path, FormatOfPath(path) == Format::kJson, &p->fs);
   const cv::FileNode root = p->fs.root();
   if (root.isNone()) return;
   if (!root.isMap()) throw InputError(path, 0, 0, "", "the top level must be a map of keys");
@@ -236,7 +184,14 @@ std::vector<double> ReadValues(const std::string& path, const std::string& key, 
 
 std::string ReadString(const std::string& path, const std::string& key, const cv::FileNode& n) {
   if (!n.isString()) throw InputError(path, 0, 0, key, "expected a string, got " + TypeName(n));
-  return static_cast<std::string>(n);
+  const std::string s = static_cast<std::string>(n);
+  // The writer escapes only \n and \t: other control characters would not be written back.
+  for (char c : s) {
+    if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t') {
+      throw InputError(path, 0, 0, key, "control character in a string");
+    }
+  }
+  return s;
 }
 
 bool ReadFlag(const std::string& path, const std::string& key, const cv::FileNode& n) {
@@ -259,8 +214,13 @@ void Apply(const std::string& path, const Parsed& p, bool complete, RobotConfig&
     return nullptr;
   };
   if (const cv::FileNode* n = find(kRobot)) {
-    c.robot = ReadString(path, kRobot, *n);
-    if (c.robot.empty()) throw InputError(path, 0, 0, kRobot, "must not be empty");
+    const std::string robot = ReadString(path, kRobot, *n);
+    if (robot.empty()) throw InputError(path, 0, 0, kRobot, "must not be empty");
+    // An overlay (calibration output) was measured on one robot: never relabel another's set.
+    if (!complete && robot != c.robot) {
+      throw InputError(path, 0, 0, kRobot, "is '" + robot + "' but the parameters it applies to are for '" + c.robot + "'");
+    }
+    c.robot = robot;
   }
   if (const auto it = p.leaves.find(kDescription); it != p.leaves.end()) {
     c.description = ReadString(path, kDescription, it->second);

@@ -386,6 +386,12 @@ TEST(TrajectorySpec, StraightSpecEqualsPreset) {
     EXPECT_EQ(Evaluate(spec, t).u1_mps, Evaluate(preset, t).u1_mps);
 }
 
+// Like parameter files, a YAML spec may leave out the "%YAML:1.0" directive OpenCV needs.
+TEST(TrajectorySpec, YamlWithoutDirectiveReads) {
+  const Trajectory spec = ReadTrajectorySpec(kData + "no_directive.yaml");
+  EXPECT_EQ(Evaluate(spec, 20.0).x_m, Evaluate(MakePreset("LC_2"), 20.0).x_m);
+}
+
 TEST(TrajectorySpec, JsonRightLaneChange) {
   const Trajectory spec = ReadTrajectorySpec(kData + "lane_change_right.json");
   EXPECT_NEAR(Evaluate(spec, 10.0).y_m, -1.0, 1e-12);
@@ -410,8 +416,7 @@ TEST(TrajectorySpec, BadSpecsThrowInputError) {
   ExpectInputError("bad_nan.yaml", "offset_m", "finite");
   ExpectInputError("bad_speed_jump.yaml", "segments", "ends at 0.5");
   ExpectInputError("bad_segment_key.yaml", "segments[0].duration", "unknown key");
-  ExpectInputError("bad_no_header.yaml", "", "%YAML:1.0");
-  ExpectInputError("does_not_exist.yaml", "", "cannot open");
+  ExpectInputError("does_not_exist.yaml", "", "cannot read");
   try {
     ReadTrajectorySpec(kData + "bad_syntax.yaml");
     ADD_FAILURE() << "no throw";

@@ -1,1 +1,10 @@
-# tests for identification/ (none yet)
+# identification/ tests: the runs are generated in the tests on truth.yaml (tests/identification/runs.hpp).
+wmrid_test(test_identification
+  SOURCES
+    test_equation_error.cpp
+  DEPS wmrid::identification wmrid::control)
+wmrid_test(test_cli_identify
+  SOURCES
+    test_cli_identify.cpp
+  DEPS wmrid::identification wmrid::control wmrid::datasets)
+add_dependencies(test_cli_identify wmrid)

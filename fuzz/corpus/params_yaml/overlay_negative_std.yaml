@@ -1,0 +1,8 @@
+robot: concic3
+drive:
+  left:
+    amplifier: {gain_A_per_V: 2.6}
+std:
+  drive:
+    left:
+      amplifier: {gain_A_per_V: -0.01}

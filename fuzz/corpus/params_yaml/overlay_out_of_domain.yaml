@@ -1,0 +1,3 @@
+robot: concic3
+tire:
+  rolling_coefficient: -0.5

@@ -1,0 +1,5 @@
+%YAML:1.0
+---
+type: lane_change
+length_m: [10
+offset_m: 1

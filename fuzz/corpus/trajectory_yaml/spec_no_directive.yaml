@@ -1,0 +1,4 @@
+type: lane_change
+length_m: 10
+offset_m: 1
+duration_s: 20

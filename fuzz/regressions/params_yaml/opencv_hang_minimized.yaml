@@ -1,0 +1,4 @@
+%YAML:1.0
+---Jro: concic3
+des-cry:
+w1

@@ -1,0 +1,223 @@
+// Identification of the inertial, tire-friction and load parameters from logged runs (issue 5,
+// DESIGN.md §2-§4, §9): equation-error and output-error least squares over many runs with shared
+// parameters, covariance, identifiability in named parameters, validation by simulation.
+//
+// Equation error (DESIGN.md §9). At each sample k of a run, from the quantized encoder angles:
+//   wheel rates     w_k  = (theta_{k+1} - theta_{k-1}) / (2 T)
+//   accelerations   a_k  = (theta_{k+1} - 2 theta_k + theta_{k-1}) / T^2,  likewise for the swing.
+// The second difference is the triangular (hat) average of the true acceleration over
+// [t_{k-1}, t_{k+1}], so it is matched against the same average of the input, the mean of the two
+// currents held around the sample, (I_{k-1} + I_k) / 2, the current known from the DAC through the
+// calibrated amplifier line I = clamp(g V + o) (or the read-back, by config). Residuals:
+//   wheels  (I_{k-1} + I_k)/2 - InverseDynamics(p, (zeta_k, u_k), u_dot_k).current      [A]
+//   swing   M33 zeta_ddot_k + (s_{k-1} + 10 s_k + s_{k+1}) / 12                           [N m]
+// with s_j the load's equation without its inertia term (InverseDynamics' swing residual minus
+// M33 zeta_ddot_j). The 1-10-1 weights (Numerov) average the right-hand side the way the second
+// difference averages the left: without them the 10 Hz sampling of a 4.8 rad/s pendulum biases
+// omega0^2 by -2 %. Wheel residuals are used only where every contact rolls faster than
+// min_contact_speed_mps over the stencil (not at rest: stiction holds any current there).
+//
+// Errors in variables: the second difference of quantized angles carries its own noise into the
+// regressor (the acceleration), which biases the inertias towards zero by var(noise)/var(signal):
+// -4 % on the yaw inertia of a 20 s lane change at 10 Hz. The wheel accelerations are therefore
+// taken over a span of s periods, (theta_{k+s} - 2 theta_k + theta_{k-s}) / (s T)^2, the hat
+// average of theta_ddot over [t_{k-s}, t_{k+s}], and matched against the same hat average of
+// the held current, sum_m w_m I_{k+m}, w_m = (s - |m + 1/2|) / s^2, m = -s .. s-1 (s = 1: the mean
+// of the two held currents). The quantization noise falls as 1/s^2, its bias as 1/s^4; the state
+// terms (friction, no-load current) are still taken at t_k, an O((s T)^2) approximation.
+// The swing keeps s = 1 (its signal is large against its quantization).
+//
+// Residual form of the wheels. The issue's form, current - InverseDynamics(measured u_dot), regresses
+// the current on the measured acceleration; under a floor disturbance d the acceleration contains
+// M^-1 d at the same instant, so the fit is biased by -cov(d, u_dot)/var(u_dot) (measured: yaw
+// inertia -3.3 %, 7 sigma; effective mass -0.4 %, 3 sigma, on the test runs). The acceleration
+// form, measured wheel acceleration - ForwardDynamics(p, state_k, hat-averaged current), has the
+// disturbance only in its residual and the exactly known current as regressor, so it carries
+// neither that bias nor the errors-in-variables one. acceleration_form: false selects the current
+// form (same stencils) for comparison.
+//
+// Noise (so that the covariance means something): a first pass weights the residuals by the
+// noise propagated from the encoder quantization through the second difference (and the read-back
+// noise when it is used). The equation error then also carries the floor-disturbance torque, a
+// slow coloured process the first pass does not know, so the residuals of that pass are fitted,
+// per run and channel, by an AR(p) model (Yule-Walker, Levinson-Durbin), and the second pass
+// minimises the whitened innovations (generalised least squares; the first samples of every
+// contiguous stretch use the lower-order predictors, which is the exact AR likelihood).
+// Covariance = (J'J)^-1 of the whitened problem through ceres::Covariance (SPARSE_QR, SuiteSparse).
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "wmrid/datasets/params_io.hpp"
+#include "wmrid/datasets/run_log.hpp"
+#include "wmrid/identification/parameters.hpp"
+
+namespace ceres {
+class CostFunction;
+}
+
+namespace wmrid::id {
+
+enum class Method { kEquationError, kOutputError };
+enum class CurrentSource { kDac, kReadback };
+
+struct SolverConfig {
+  int max_iterations = 50;
+  int threads = 2;
+  double function_tolerance = 1e-10;
+  double gradient_tolerance = 1e-12;
+  double parameter_tolerance = 1e-10;
+  std::string linear_solver = "dense_qr";  // equation error: dense_qr | dense_normal_cholesky
+};
+
+struct OutputErrorConfig {
+  int segment_samples = 10;                // control periods per shooting segment
+  int substeps = 2;                        // fixed RK4 steps per control period
+  std::string linear_solver = "sparse_schur";  // sparse_schur | sparse_normal_cholesky | dense_qr | dense_schur
+  double continuity_angle_std_rad = 1e-4;  // weights of the continuity defects
+  double continuity_rate_std_radps = 5e-3;
+};
+
+struct IdentifyConfig {
+  std::vector<ParamSpec> parameters;
+  Distribution distribution = Distribution::kScale;
+  CurrentSource current = CurrentSource::kDac;
+  std::string robust_loss = "none";        // none | huber | cauchy (on whitened residuals)
+  double robust_scale = 3.0;
+  int ar_order = 2;                        // 0: white, analytic noise levels only
+  int hac_lags = 10;                       // Newey-West lags of the sandwich covariance (0: (J'J)^-1)
+  double min_contact_speed_mps = 0.01;
+  double max_relative_std = 0.10;          // above: "not identifiable from these data"
+  double weak_relative_std = 0.03;         // above: identified, but "weakly excited"
+  int chunk_samples = 50;                  // samples per residual block (1 with a robust loss)
+  int wheel_difference_span = 3;           // s: wheel accelerations over [k - s, k + s] (see above)
+  bool acceleration_form = true;           // wheel residual in rad/s^2 from ForwardDynamics (see above)
+  SolverConfig solver;
+  OutputErrorConfig output_error;          // read and validated; the estimator is not written yet
+};
+
+// The default: the identifiable set of DESIGN.md §3 (datasets/concic3/identify.yaml says the same).
+IdentifyConfig DefaultConfig();
+// YAML/JSON through cv::FileStorage. Throws InputError naming the file and the dotted key.
+IdentifyConfig ReadIdentifyConfig(const std::string& path);
+
+// One run, conditioned for the equation error: all per-row vectors have the log's length;
+// rates and accelerations are valid on rows 1 .. n-2.
+struct ConditionedRun {
+  std::string name;
+  bool load = false;            // the load is on the robot (log metadata)
+  bool swing = false;           // and its swing angle is logged
+  double period_s = 0.1;
+  std::vector<double> wl, wr, al, ar;        // wheel rates [rad/s] and accelerations [rad/s^2]
+  std::vector<double> zeta, u7, a7;          // swing angle, rate, acceleration
+  std::vector<double> cur_l, cur_r;          // (I_{k-1} + I_k) / 2 [A]
+  std::vector<std::uint8_t> wheel_ok, swing_ok;
+  bool acceleration_form = true;
+  double sigma_wheel_A[2] = {0, 0};          // analytic noise of one wheel residual (rad/s^2 or A)
+  double sigma_swing_Nm = 0;                 // analytic noise of one swing residual
+  int first_row = 2, end_row = 0;            // residual rows k in [first_row, end_row)
+  int used_wheel = 0, used_swing = 0;
+  std::size_t size() const { return wl.size(); }
+};
+
+// Validates the logs against the parameters (robot, control period, length) and conditions them.
+// Throws InputError naming the log and the key or line.
+std::vector<ConditionedRun> ConditionRuns(const std::vector<RunLog>& logs, const RobotConfig& reference,
+                                          const IdentifyConfig& config);
+
+// AR(p) noise of one channel: predictors of order 0..p and their innovation std.
+struct ChannelNoise {
+  std::vector<std::vector<double>> phi;   // phi[h] has h coefficients
+  std::vector<double> sigma;              // sigma[h]
+  int order() const { return static_cast<int>(sigma.size()) - 1; }
+};
+// Per run: left, right, swing.
+struct RunNoise {
+  ChannelNoise channel[3];
+};
+RunNoise AnalyticNoise(const ConditionedRun& run);
+// Fits AR(order) to raw residuals (NaN where unused).
+ChannelNoise FitArNoise(const std::vector<double>& raw, int order, double fallback_sigma);
+
+// Raw (unwhitened) residuals of one run at parameters x: left, right [A], swing [N m]; NaN where
+// the row is not used.
+struct RawResiduals {
+  std::vector<double> left, right, swing;
+};
+RawResiduals EvaluateRaw(const ParamTable& table, const std::vector<double>& x, const ConditionedRun& run);
+
+// The residual block of rows [a, b) of `run` (the whitened residuals of all channels), for tests
+// (ceres::GradientChecker) and benchmarks. The pointers must outlive the cost function.
+ceres::CostFunction* MakeEquationErrorCost(const ParamTable* table, const ConditionedRun* run, const RunNoise* noise,
+                                           int a, int b);
+
+struct Estimate {
+  std::string name;
+  double value = 0, std = 0, nominal = 0;   // nominal: the --params value
+  double truth = NAN;                       // filled by scoring code only
+  bool estimated = false;                   // free or with a prior in the final fit
+  bool identifiable = true;
+  std::string note;
+};
+
+struct SolverReport {
+  std::string method, linear_solver, termination;
+  int iterations = 0, residuals = 0, parameters = 0, residual_blocks = 0;
+  double initial_cost = 0, final_cost = 0, time_s = 0;
+  bool usable = false;
+};
+
+struct IdentifyResult {
+  Method method = Method::kEquationError;
+  CurrentSource current = CurrentSource::kDac;
+  std::vector<Estimate> parameters;          // table entries
+  std::vector<Estimate> base;                // the four base combinations + pendulum frequency
+  std::vector<std::string> not_identifiable; // names
+  std::vector<std::string> directions;       // the rank-deficient directions, in named parameters
+  std::vector<std::string> warnings;
+  std::vector<std::string> estimated_names;  // order of the covariance
+  Eigen::MatrixXd covariance, correlation;
+  Eigen::VectorXd singular_values;           // of the column-scaled Jacobian (relative units)
+  RobotConfig identified;                    // complete parameter file
+  ParamStd identified_std;                   // for the physical names estimated directly
+  SolverReport solver;
+  std::vector<RunNoise> noise;
+  std::vector<RawResiduals> residuals;       // at the solution, per run
+  std::vector<std::vector<double>> whitened[3];
+};
+
+// Joint equation-error estimate over all runs. Throws std::invalid_argument for a bad config and
+// NoIdentifiable when no estimated parameter is determined by the data.
+struct NotIdentifiable : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, const RobotConfig& reference,
+                                     const IdentifyConfig& config);
+
+// Validation by simulation: the plant (models/plant.hpp through RunClosedLoop with a
+// ReplayController) under the run's logged DAC commands from its logged initial state (wheel and
+// swing angles at the first row, rates from the first difference), without floor disturbance, so
+// the prediction is the model's alone. Fit per channel as MATLAB's `compare` computes it:
+//   fit % = 100 (1 - ||y - y_hat|| / ||y - mean(y)||)
+// on the wheel angles and the swing angle (NaN where a channel is absent or constant).
+enum FitChannel { kFitWheelLeft = 0, kFitWheelRight = 1, kFitSwing = 2 };
+inline constexpr const char* kFitChannelNames[3] = {"wheel_left_rad", "wheel_right_rad", "swing_rad"};
+struct Simulation {
+  std::vector<double> channel[3];  // simulated wheel left/right and swing angle at each log row
+  double fit_percent[3] = {NAN, NAN, NAN};
+};
+double FitPercent(const std::vector<double>& measured, const std::vector<double>& simulated);
+Simulation SimulateLoggedInput(const RunLog& log, const RobotConfig& params);
+
+// Sample autocorrelation of a residual series at lags 0..max_lag (NaN entries break the products;
+// r[0] = 1). With white residuals about 95 % of r[1..] lie within +-1.96 / sqrt(n).
+std::vector<double> Autocorrelation(const std::vector<double>& residual, int max_lag, int* used = nullptr);
+
+// Not yet implemented (issue 5): output error with multiple shooting.
+
+}  // namespace wmrid::id

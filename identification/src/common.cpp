@@ -1,0 +1,368 @@
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <map>
+#include <sstream>
+
+#include <ceres/normal_prior.h>
+
+#include "internal.hpp"
+
+namespace wmrid::id::detail {
+
+ceres::LinearSolverType ParseLinearSolver(const std::string& name) {
+  if (name == "dense_qr") return ceres::DENSE_QR;
+  if (name == "dense_normal_cholesky") return ceres::DENSE_NORMAL_CHOLESKY;
+  if (name == "dense_schur") return ceres::DENSE_SCHUR;
+  if (name == "sparse_schur") return ceres::SPARSE_SCHUR;
+  if (name == "sparse_normal_cholesky") return ceres::SPARSE_NORMAL_CHOLESKY;
+  if (name == "iterative_schur") return ceres::ITERATIVE_SCHUR;
+  throw std::invalid_argument("unknown linear solver '" + name + "'");
+}
+
+std::string LinearSolverName(ceres::LinearSolverType t) { return ceres::LinearSolverTypeToString(t); }
+
+ceres::Solver::Options SolverOptions(const SolverConfig& c, ceres::LinearSolverType linear_solver) {
+  ceres::Solver::Options o;
+  o.linear_solver_type = linear_solver;
+  o.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  o.max_num_iterations = c.max_iterations;
+  o.num_threads = c.threads;
+  o.function_tolerance = c.function_tolerance;
+  o.gradient_tolerance = c.gradient_tolerance;
+  o.parameter_tolerance = c.parameter_tolerance;
+  o.logging_type = ceres::SILENT;
+  o.minimizer_progress_to_stdout = false;
+  return o;
+}
+
+void AddBoundsAndPriors(const ParamTable& table, double* x, ceres::Problem* problem) {
+  const int n = table.num_estimated();
+  std::vector<int> prior_rows;
+  for (int j = 0; j < n; ++j) {
+    const auto& e = table.entries()[static_cast<std::size_t>(table.estimated()[static_cast<std::size_t>(j)])];
+    if (std::isfinite(e.domain.lower)) problem->SetParameterLowerBound(x, j, e.domain.lower);
+    if (std::isfinite(e.domain.upper)) problem->SetParameterUpperBound(x, j, e.domain.upper);
+    if (e.status == ParamStatus::kPrior) prior_rows.push_back(j);
+  }
+  if (prior_rows.empty()) return;
+  ceres::Matrix A = ceres::Matrix::Zero(static_cast<int>(prior_rows.size()), n);
+  ceres::Vector b = ceres::Vector::Zero(n);
+  for (int j = 0; j < n; ++j) b[j] = x[j];
+  for (std::size_t i = 0; i < prior_rows.size(); ++i) {
+    const int j = prior_rows[i];
+    const auto& e = table.entries()[static_cast<std::size_t>(table.estimated()[static_cast<std::size_t>(j)])];
+    A(static_cast<int>(i), j) = 1.0 / e.prior_std;
+    b[j] = e.prior_mean;
+  }
+  problem->AddResidualBlock(new ceres::NormalPrior(A, b), nullptr, x);
+}
+
+namespace {
+
+// J'J of the columns of parameter block x from the Jacobian of every residual block.
+Eigen::MatrixXd Fisher(ceres::Problem* problem, double* x, int n) {
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = {x};
+  eo.apply_loss_function = true;
+  ceres::CRSMatrix J;
+  double cost = 0;
+  problem->Evaluate(eo, &cost, nullptr, nullptr, &J);
+  Eigen::MatrixXd F = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd row(n);
+  for (int r = 0; r < J.num_rows; ++r) {
+    row.setZero();
+    for (int k = J.rows[static_cast<std::size_t>(r)]; k < J.rows[static_cast<std::size_t>(r) + 1]; ++k)
+      row[J.cols[static_cast<std::size_t>(k)]] = J.values[static_cast<std::size_t>(k)];
+    F.selfadjointView<Eigen::Lower>().rankUpdate(row);
+  }
+  return F.selfadjointView<Eigen::Lower>();
+}
+
+std::string Direction(const Eigen::VectorXd& v, const std::vector<std::string>& names, double rel_std) {
+  std::ostringstream os;
+  os.precision(2);
+  for (int j = 0; j < v.size(); ++j) {
+    if (std::abs(v[j]) < 0.1) continue;
+    os << (v[j] >= 0 ? " +" : " -") << std::fixed << std::abs(v[j]) << " " << names[static_cast<std::size_t>(j)];
+  }
+  std::ostringstream out;
+  out << "relative std ";
+  if (std::isfinite(rel_std) && rel_std < 1e6) out << std::scientific << std::setprecision(2) << rel_std;
+  else out << "unbounded";
+  out << " along" << os.str() << " (scaled by the parameter values)";
+  return out.str();
+}
+
+}  // namespace
+
+std::vector<std::string> Unidentifiable(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>&, double* x,
+                                        const ParamTable& table, double max_relative_std,
+                                        std::vector<std::string>* directions, Eigen::VectorXd* singular_values) {
+  const int n = table.num_estimated();
+  const Eigen::MatrixXd F = Fisher(problem, x, n);
+  Eigen::VectorXd scale(n);
+  std::vector<std::string> names;
+  for (int j = 0; j < n; ++j) {
+    const auto& e = table.entries()[static_cast<std::size_t>(table.estimated()[static_cast<std::size_t>(j)])];
+    double s = std::max(std::abs(x[j]), std::abs(e.reference));
+    if (!(s > 1e-9)) s = 1.0;
+    scale[j] = s;
+    names.push_back(e.name);
+  }
+  const Eigen::MatrixXd Fs = scale.asDiagonal() * F * scale.asDiagonal();
+  std::vector<int> alive(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j) alive[static_cast<std::size_t>(j)] = j;
+  std::vector<std::string> fix;
+  bool first = true;
+  while (!alive.empty()) {
+    const int m = static_cast<int>(alive.size());
+    Eigen::MatrixXd G(m, m);
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < m; ++j) G(i, j) = Fs(alive[static_cast<std::size_t>(i)], alive[static_cast<std::size_t>(j)]);
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(G);
+    const Eigen::VectorXd lam = es.eigenvalues().cwiseMax(0.0);
+    if (first) {
+      *singular_values = lam.cwiseSqrt().reverse();
+      first = false;
+    }
+    const double lmax = lam.maxCoeff();
+    // Marginal relative std: sqrt(diag(pinv(G))); eigenvalues at round-off level count as zero.
+    Eigen::VectorXd rel = Eigen::VectorXd::Zero(m);
+    bool singular = false;
+    for (int k = 0; k < m; ++k) {
+      if (!(lam[k] > lmax * 1e-13) || !(lam[k] > 0)) {
+        singular = true;
+        continue;
+      }
+      rel += es.eigenvectors().col(k).cwiseAbs2() / lam[k];
+    }
+    rel = rel.cwiseSqrt();
+    const double worst = rel.maxCoeff();
+    if (!singular && worst <= max_relative_std) break;
+    // The weakest direction and the parameter that dominates it.
+    const Eigen::VectorXd v = es.eigenvectors().col(0);
+    int jmax = 0;
+    v.cwiseAbs().maxCoeff(&jmax);
+    std::vector<std::string> sub;
+    for (int a : alive) sub.push_back(names[static_cast<std::size_t>(a)]);
+    const double dir_std = lam[0] > lmax * 1e-13 && lam[0] > 0 ? 1.0 / std::sqrt(lam[0]) : INFINITY;
+    directions->push_back(Direction(v, sub, dir_std));
+    fix.push_back(sub[static_cast<std::size_t>(jmax)]);
+    alive.erase(alive.begin() + jmax);
+  }
+  return fix;
+}
+
+bool ParameterCovariance(ceres::Problem* problem, const double* x, int n, int threads, Eigen::MatrixXd* cov) {
+  ceres::Covariance::Options o;
+  o.algorithm_type = ceres::SPARSE_QR;
+  o.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  o.num_threads = threads;
+  ceres::Covariance c(o);
+  std::vector<std::pair<const double*, const double*>> blocks = {{x, x}};
+  if (!c.Compute(blocks, problem)) return false;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> m(n, n);
+  if (!c.GetCovarianceBlock(x, x, m.data())) return false;
+  *cov = m;
+  return cov->allFinite();
+}
+
+Eigen::MatrixXd SandwichCovariance(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks,
+                                   const std::vector<BlockLayout>& layout, double* x, const Eigen::MatrixXd& cov,
+                                   int lags) {
+  const int n = static_cast<int>(cov.rows());
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = {x};
+  eo.residual_blocks = blocks;
+  eo.apply_loss_function = true;
+  double cost = 0;
+  std::vector<double> res;
+  ceres::CRSMatrix J;
+  problem->Evaluate(eo, &cost, &res, nullptr, &J);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n), S = Eigen::MatrixXd::Zero(n, n);
+  // Score terms g_k = J_k' r_k of one (run, channel) series, by row k.
+  std::map<std::pair<int, int>, std::map<int, Eigen::VectorXd>> series;
+  Eigen::VectorXd row(n);
+  int offset = 0;
+  for (const BlockLayout& bl : layout) {
+    for (int k = bl.a; k < bl.b; ++k) {
+      for (int c = 0; c < bl.channels; ++c) {
+        const int i = offset + (k - bl.a) * bl.channels + c;
+        row.setZero();
+        for (int q = J.rows[static_cast<std::size_t>(i)]; q < J.rows[static_cast<std::size_t>(i) + 1]; ++q)
+          row[J.cols[static_cast<std::size_t>(q)]] = J.values[static_cast<std::size_t>(q)];
+        A.selfadjointView<Eigen::Lower>().rankUpdate(row);
+        const double r = res[static_cast<std::size_t>(i)];
+        if (r != 0) series[{bl.run, c}][k] = row * r;
+      }
+    }
+    offset += (bl.b - bl.a) * bl.channels;
+  }
+  A = A.selfadjointView<Eigen::Lower>();
+  for (const auto& kv : series) {
+    const auto& g = kv.second;
+    for (const auto& [k, gk] : g) {
+      S += gk * gk.transpose();
+      for (int l = 1; l <= lags; ++l) {
+        const auto it = g.find(k - l);
+        if (it == g.end()) continue;
+        const double w = 1.0 - static_cast<double>(l) / (lags + 1);
+        S += w * (gk * it->second.transpose() + it->second * gk.transpose());
+      }
+    }
+  }
+  const Eigen::MatrixXd H = cov.inverse();
+  const Eigen::MatrixXd P = H - A;
+  return cov * (S + P) * cov;
+}
+
+namespace {
+
+double NamedValue(const ParamTable& t, const std::vector<double>& x, bool load, const std::string& name) {
+  const RobotParams<double> p = t.Make<double>(x.data(), true);
+  (void)load;
+  if (name == kPendulumFrequencyName) {
+    double F = 0, J = 0;
+    ValueOf(p, kBaseNames[kBaseLoadFirstMoment], &F);
+    ValueOf(p, kBaseNames[kBaseLoadSwingInertia], &J);
+    return std::sqrt(kGravity_mps2 * F / J);
+  }
+  double v = 0;
+  ValueOf(p, name, &v);
+  return v;
+}
+
+// d value / d x (central differences: a derived quantity, not a model derivative).
+Eigen::VectorXd Gradient(const ParamTable& t, const std::vector<double>& x, const std::string& name) {
+  Eigen::VectorXd g(static_cast<int>(x.size()));
+  for (std::size_t j = 0; j < x.size(); ++j) {
+    const double h = 1e-6 * std::max(std::abs(x[j]), 1e-3);
+    std::vector<double> a = x, b = x;
+    a[j] += h;
+    b[j] -= h;
+    g[static_cast<int>(j)] = (NamedValue(t, a, true, name) - NamedValue(t, b, true, name)) / (2 * h);
+  }
+  return g;
+}
+
+}  // namespace
+
+void AssembleEstimates(const ParamTable& table, const std::vector<double>& x, const Eigen::MatrixXd& cov,
+                       const RobotConfig& reference, const IdentifyConfig& config,
+                       const std::vector<std::string>& dropped, IdentifyResult* r) {
+  auto is_dropped = [&dropped](const std::string& n) { return std::find(dropped.begin(), dropped.end(), n) != dropped.end(); };
+  r->parameters.clear();
+  r->estimated_names.clear();
+  r->not_identifiable.clear();
+  r->warnings.clear();
+  r->identified_std.std.clear();
+  r->covariance = cov;
+  const int n = table.num_estimated();
+  std::vector<int> pos(table.entries().size(), -1);
+  for (int j = 0; j < n; ++j) pos[static_cast<std::size_t>(table.estimated()[static_cast<std::size_t>(j)])] = j;
+  for (std::size_t e = 0; e < table.entries().size(); ++e) {
+    const auto& en = table.entries()[e];
+    Estimate est;
+    est.name = en.name;
+    est.nominal = en.reference;
+    if (pos[e] >= 0) {
+      const int j = pos[e];
+      est.value = x[static_cast<std::size_t>(j)];
+      est.std = std::sqrt(std::max(cov(j, j), 0.0));
+      est.estimated = true;
+      r->estimated_names.push_back(en.name);
+      const double rel = est.std / std::max(std::abs(est.value), 1e-12);
+      if (rel > config.weak_relative_std) {
+        std::ostringstream os;
+        os << en.name << " is weakly excited by these runs: relative std " << std::setprecision(2) << 100 * rel
+           << " % (95 % interval " << std::setprecision(4) << est.value - 1.96 * est.std << " .. "
+           << est.value + 1.96 * est.std << ")";
+        r->warnings.push_back(os.str());
+        est.note = "weakly excited";
+      }
+      if (en.status == ParamStatus::kPrior) est.note += (est.note.empty() ? "" : "; ") + std::string("with a prior");
+      if (en.slot >= 0) r->identified_std.std[en.name] = {est.std};
+    } else {
+      est.value = en.value;
+      est.identifiable = !is_dropped(en.name);
+      est.note = est.identifiable ? "fixed by the config" : "not identifiable from these runs: held at its --params value";
+      if (!est.identifiable) r->not_identifiable.push_back(en.name);
+    }
+    r->parameters.push_back(est);
+  }
+  // Base combinations and the pendulum frequency, by the delta method.
+  r->base.clear();
+  std::vector<std::string> bases(kBaseNames, kBaseNames + kBaseCount);
+  bases.push_back(kPendulumFrequencyName);
+  for (const auto& name : bases) {
+    Estimate est;
+    est.name = name;
+    est.value = NamedValue(table, x, true, name);
+    RobotParams<double> nom = reference.physical;
+    nom.load.present = true;
+    if (name == kPendulumFrequencyName) {
+      double F = 0, J = 0;
+      ValueOf(nom, kBaseNames[kBaseLoadFirstMoment], &F);
+      ValueOf(nom, kBaseNames[kBaseLoadSwingInertia], &J);
+      est.nominal = std::sqrt(kGravity_mps2 * F / J);
+    } else {
+      ValueOf(nom, name, &est.nominal);
+    }
+    const Eigen::VectorXd g = Gradient(table, x, name);
+    // Relative sensitivity to the estimated values: round-off in the central differences of a
+    // quantity that follows from held parameters only must not count as "estimated".
+    double sens = 0;
+    for (int j = 0; j < g.size(); ++j) sens += std::abs(g[j] * x[static_cast<std::size_t>(j)]);
+    est.estimated = sens > 1e-7 * std::max(std::abs(est.value), 1e-12);
+    est.std = est.estimated ? std::sqrt(std::max(g.dot(cov * g), 0.0)) : 0.0;
+    // Not estimated: not identifiable if it depends on a dropped parameter.
+    bool depends_on_dropped = false;
+    for (const auto& d : dropped) {
+      for (const auto& en : table.entries()) {
+        if (en.name != d) continue;
+        const double h = 1e-6 * std::max(std::abs(en.value), 1e-3);
+        const double up = NamedValue(table.WithFixed(d, en.value + h), x, true, name);
+        if (std::abs(up - est.value) > 1e-12 * std::max(1.0, std::abs(est.value))) depends_on_dropped = true;
+      }
+    }
+    if (depends_on_dropped && !est.estimated) {
+      est.identifiable = false;
+      est.note = "not identifiable from these runs";
+      r->not_identifiable.push_back(name);
+    } else if (!est.estimated) {
+      est.note = "not estimated (follows from fixed parameters)";
+    }
+    r->base.push_back(est);
+  }
+  // The parameter file: the reference with the identified values mapped onto the schema.
+  r->identified = reference;
+  r->identified.physical = table.Make<double>(x.data(), reference.physical.load.present);
+  r->identified.description = "identified by wmrid identify (" +
+                              std::string(r->method == Method::kEquationError ? "equation error" : "output error") +
+                              "); base values distributed by '" +
+                              (config.distribution == Distribution::kScale ? "scale" : "body") + "'";
+  std::string why;
+  if (!r->identified.physical.IsValid(&why))
+    throw NotIdentifiable("the identified parameters leave the schema domain at '" + why + "'");
+  r->correlation = cov;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double d = std::sqrt(cov(i, i) * cov(j, j));
+      r->correlation(i, j) = d > 0 ? cov(i, j) / d : 0.0;
+    }
+}
+
+void FillSolverReport(const ceres::Solver::Summary& s, const std::string& method, IdentifyResult* r) {
+  r->solver.method = method;
+  r->solver.linear_solver = ceres::LinearSolverTypeToString(s.linear_solver_type_used);
+  r->solver.termination = ceres::TerminationTypeToString(s.termination_type);
+  r->solver.iterations = static_cast<int>(s.iterations.size()) - 1;
+  r->solver.initial_cost = s.initial_cost;
+  r->solver.final_cost = s.final_cost;
+  r->solver.usable = s.IsSolutionUsable();
+  r->solver.parameters = s.num_effective_parameters;
+}
+
+}  // namespace wmrid::id::detail

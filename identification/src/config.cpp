@@ -1,0 +1,179 @@
+// The identification config (datasets/concic3/identify.yaml is the default, documented there).
+#include <opencv2/core.hpp>
+#include <set>
+
+#include "wmrid/datasets/atomic_file.hpp"
+#include "wmrid/datasets/error.hpp"
+#include "wmrid/datasets/structured_file.hpp"
+#include "wmrid/identification/identify.hpp"
+
+namespace wmrid::id {
+
+IdentifyConfig DefaultConfig() {
+  IdentifyConfig c;
+  auto add = [&c](const char* name, ParamStatus s) { c.parameters.push_back(ParamSpec{name, s, {}, 0}); };
+  add("base.effective_mass_kg", ParamStatus::kFree);
+  add("base.effective_yaw_inertia_kgm2", ParamStatus::kFree);
+  add("tire.rolling_coefficient", ParamStatus::kFree);
+  add("tire.speed_coefficient_s_per_m", ParamStatus::kFree);
+  add("load.mass_kg", ParamStatus::kFree);
+  add("base.load_first_moment_kgm", ParamStatus::kFree);
+  add("load.pivot_damping_Nms", ParamStatus::kFree);
+  // The load's equation is homogeneous in (F, J, c): only F/J and c/J are excited; J is held.
+  add("base.load_swing_inertia_kgm2", ParamStatus::kFixed);
+  return c;
+}
+
+namespace {
+
+struct Reader {
+  std::string path;
+  [[noreturn]] void Fail(const std::string& key, const std::string& msg) const {
+    throw InputError(path, 0, 0, key, msg);
+  }
+  void Keys(const cv::FileNode& n, const std::string& where, const std::set<std::string>& allowed) const {
+    if (!n.isMap()) Fail(where, "expected a map");
+    for (const auto& child : n) {
+      const std::string k = child.name();
+      if (!allowed.count(k)) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        Fail(where.empty() ? k : where + "." + k, "unknown key (expected one of: " + list + ")");
+      }
+    }
+  }
+  std::string Str(const cv::FileNode& n, const std::string& key) const {
+    if (!n.isString()) Fail(key, "expected a word");
+    return n.string();
+  }
+  double Num(const cv::FileNode& n, const std::string& key) const {
+    if (!n.isReal() && !n.isInt()) Fail(key, "expected a number");
+    const double v = n.real();
+    if (!std::isfinite(v)) Fail(key, "expected a finite number");
+    return v;
+  }
+  int Int(const cv::FileNode& n, const std::string& key, int lo, int hi) const {
+    const double v = Num(n, key);
+    if (v != std::floor(v) || v < lo || v > hi)
+      Fail(key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return static_cast<int>(v);
+  }
+  double Pos(const cv::FileNode& n, const std::string& key) const {
+    const double v = Num(n, key);
+    if (!(v > 0)) Fail(key, "expected a positive number");
+    return v;
+  }
+  std::string OneOf(const cv::FileNode& n, const std::string& key, const std::set<std::string>& words) const {
+    const std::string s = Str(n, key);
+    if (!words.count(s)) {
+      std::string list;
+      for (const auto& a : words) list += (list.empty() ? "" : ", ") + a;
+      Fail(key, "'" + s + "' is not one of: " + list);
+    }
+    return s;
+  }
+};
+
+}  // namespace
+
+IdentifyConfig ReadIdentifyConfig(const std::string& path) {
+  Reader rd{path};
+  const bool json = path.size() > 5 && path.compare(path.size() - 5, 5, ".json") == 0;
+  cv::FileStorage fs;
+  OpenStructuredFile(path, json, &fs);
+  const cv::FileNode root = fs.root();
+  IdentifyConfig c = DefaultConfig();
+  if (root.isNone() || root.empty()) return c;
+  rd.Keys(root, "", {"parameters", "distribution", "current", "robust_loss", "noise", "min_contact_speed_mps",
+                     "identifiability", "chunk_samples", "wheel_difference_span", "residual_form", "solver", "output_error", "description"});
+  if (!root["parameters"].isNone()) {
+    const cv::FileNode ps = root["parameters"];
+    if (!ps.isSeq()) rd.Fail("parameters", "expected a list of {name, status[, value, std]}");
+    c.parameters.clear();
+    int i = 0;
+    for (const auto& item : ps) {
+      const std::string where = "parameters[" + std::to_string(i++) + "]";
+      rd.Keys(item, where, {"name", "status", "value", "std"});
+      ParamSpec s;
+      s.name = rd.Str(item["name"], where + ".name");
+      if (!IsKnownName(s.name))
+        rd.Fail(where + ".name", "unknown parameter '" + s.name +
+                                    "' (a scalar schema name of DESIGN.md §3 or a base.* combination)");
+      const std::string st = item["status"].isNone() ? "free" : rd.OneOf(item["status"], where + ".status", {"free", "fixed", "prior"});
+      s.status = st == "free" ? ParamStatus::kFree : st == "fixed" ? ParamStatus::kFixed : ParamStatus::kPrior;
+      if (!item["value"].isNone()) s.value = rd.Num(item["value"], where + ".value");
+      if (s.status == ParamStatus::kPrior) {
+        if (item["std"].isNone()) rd.Fail(where + ".std", "a prior needs its std");
+        if (!s.value) rd.Fail(where + ".value", "a prior needs its value (the mean)");
+        s.prior_std = rd.Pos(item["std"], where + ".std");
+      } else if (!item["std"].isNone()) {
+        rd.Fail(where + ".std", "std is only for status: prior");
+      }
+      for (const auto& o : c.parameters)
+        if (o.name == s.name) rd.Fail(where + ".name", "parameter '" + s.name + "' is listed twice");
+      c.parameters.push_back(s);
+    }
+  }
+  if (!root["distribution"].isNone())
+    c.distribution = rd.OneOf(root["distribution"], "distribution", {"scale", "body"}) == "scale" ? Distribution::kScale
+                                                                                              : Distribution::kBody;
+  if (!root["current"].isNone())
+    c.current = rd.OneOf(root["current"], "current", {"dac", "readback"}) == "dac" ? CurrentSource::kDac
+                                                                                  : CurrentSource::kReadback;
+  if (!root["robust_loss"].isNone()) {
+    const cv::FileNode n = root["robust_loss"];
+    rd.Keys(n, "robust_loss", {"type", "scale"});
+    if (!n["type"].isNone()) c.robust_loss = rd.OneOf(n["type"], "robust_loss.type", {"none", "huber", "cauchy"});
+    if (!n["scale"].isNone()) c.robust_scale = rd.Pos(n["scale"], "robust_loss.scale");
+  }
+  if (!root["noise"].isNone()) {
+    rd.Keys(root["noise"], "noise", {"ar_order", "hac_lags"});
+    if (!root["noise"]["hac_lags"].isNone()) c.hac_lags = rd.Int(root["noise"]["hac_lags"], "noise.hac_lags", 0, 1000);
+    if (!root["noise"]["ar_order"].isNone()) c.ar_order = rd.Int(root["noise"]["ar_order"], "noise.ar_order", 0, 10);
+  }
+  if (!root["min_contact_speed_mps"].isNone())
+    c.min_contact_speed_mps = rd.Pos(root["min_contact_speed_mps"], "min_contact_speed_mps");
+  if (!root["identifiability"].isNone()) {
+    const cv::FileNode n = root["identifiability"];
+    rd.Keys(n, "identifiability", {"max_relative_std", "weak_relative_std"});
+    if (!n["max_relative_std"].isNone()) c.max_relative_std = rd.Pos(n["max_relative_std"], "identifiability.max_relative_std");
+    if (!n["weak_relative_std"].isNone()) c.weak_relative_std = rd.Pos(n["weak_relative_std"], "identifiability.weak_relative_std");
+  }
+  if (!root["chunk_samples"].isNone()) c.chunk_samples = rd.Int(root["chunk_samples"], "chunk_samples", 1, 100000);
+  if (!root["wheel_difference_span"].isNone())
+    c.wheel_difference_span = rd.Int(root["wheel_difference_span"], "wheel_difference_span", 1, 50);
+  if (!root["residual_form"].isNone())
+    c.acceleration_form = rd.OneOf(root["residual_form"], "residual_form", {"acceleration", "current"}) == "acceleration";
+  if (!root["solver"].isNone()) {
+    const cv::FileNode n = root["solver"];
+    rd.Keys(n, "solver", {"max_iterations", "threads", "function_tolerance", "gradient_tolerance",
+                          "parameter_tolerance", "linear_solver"});
+    if (!n["max_iterations"].isNone()) c.solver.max_iterations = rd.Int(n["max_iterations"], "solver.max_iterations", 1, 100000);
+    if (!n["threads"].isNone()) c.solver.threads = rd.Int(n["threads"], "solver.threads", 1, 256);
+    if (!n["function_tolerance"].isNone()) c.solver.function_tolerance = rd.Pos(n["function_tolerance"], "solver.function_tolerance");
+    if (!n["gradient_tolerance"].isNone()) c.solver.gradient_tolerance = rd.Pos(n["gradient_tolerance"], "solver.gradient_tolerance");
+    if (!n["parameter_tolerance"].isNone()) c.solver.parameter_tolerance = rd.Pos(n["parameter_tolerance"], "solver.parameter_tolerance");
+    if (!n["linear_solver"].isNone())
+      c.solver.linear_solver = rd.OneOf(n["linear_solver"], "solver.linear_solver", {"dense_qr", "dense_normal_cholesky"});
+  }
+  if (!root["output_error"].isNone()) {
+    const cv::FileNode n = root["output_error"];
+    rd.Keys(n, "output_error", {"segment_samples", "substeps", "linear_solver", "continuity_angle_std_rad",
+                                "continuity_rate_std_radps"});
+    auto& o = c.output_error;
+    if (!n["segment_samples"].isNone()) o.segment_samples = rd.Int(n["segment_samples"], "output_error.segment_samples", 2, 10000);
+    if (!n["substeps"].isNone()) o.substeps = rd.Int(n["substeps"], "output_error.substeps", 1, 100);
+    if (!n["linear_solver"].isNone())
+      o.linear_solver = rd.OneOf(n["linear_solver"], "output_error.linear_solver",
+                                 {"sparse_schur", "sparse_normal_cholesky", "dense_qr", "dense_schur"});
+    if (!n["continuity_angle_std_rad"].isNone())
+      o.continuity_angle_std_rad = rd.Pos(n["continuity_angle_std_rad"], "output_error.continuity_angle_std_rad");
+    if (!n["continuity_rate_std_radps"].isNone())
+      o.continuity_rate_std_radps = rd.Pos(n["continuity_rate_std_radps"], "output_error.continuity_rate_std_radps");
+  }
+  if (c.robust_loss != "none") c.chunk_samples = 1;  // a Ceres loss acts on a whole residual block
+  if (c.parameters.empty()) rd.Fail("parameters", "no parameter listed");
+  return c;
+}
+
+}  // namespace wmrid::id

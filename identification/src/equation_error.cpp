@@ -1,0 +1,487 @@
+// Equation-error estimation (see identify.hpp for the method).
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "internal.hpp"
+#include "wmrid/datasets/error.hpp"
+#include "wmrid/identification/identify.hpp"
+#include "wmrid/models/actuator.hpp"
+#include "wmrid/models/dynamics.hpp"
+#include "wmrid/models/sensors.hpp"
+
+namespace wmrid::id {
+namespace {
+
+constexpr int kMinRows = 10;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Raw residuals of the rows k in [lo, hi) of `run` (see identify.hpp): e[c][k - lo], c = left,
+// right, swing. Rows outside the masks are left at zero.
+template <typename T>
+void RawRows(const ParamTable& table, const T* x, const ConditionedRun& run, int lo, int hi,
+             std::vector<T> e[3]) {
+  const RobotParams<T> p = table.Make<T>(x, run.load);
+  const int jlo = std::max(lo - 1, run.first_row - 1), jhi = std::min(hi, run.end_row);  // model rows, inclusive
+  for (auto* v : {&e[0], &e[1], &e[2]}) v->assign(static_cast<std::size_t>(hi - lo), T(0));
+  std::vector<T> s(run.swing ? static_cast<std::size_t>(jhi - jlo + 1) : 0, T(0));
+  T M33(0);
+  if (run.swing) {
+    const T& z = p.load.arm_length_m;
+    M33 = p.load.mass_kg * z * z + p.load.inertia_kgm2[0];
+  }
+  for (int j = jlo; j <= jhi; ++j) {
+    const auto uj = static_cast<std::size_t>(j);
+    const bool wheel_row = j >= lo && j < hi && run.wheel_ok[uj];
+    if (!wheel_row && !run.swing) continue;
+    Motion<T> m;
+    m.swing_rad = T(run.zeta[uj]);
+    BodyFromWheelRates(p, T(run.wl[uj]), T(run.wr[uj]), &m.u[0], &m.u[1]);
+    m.u[2] = T(run.u7[uj]);
+    Vec3<T> ud;
+    BodyFromWheelRates(p, T(run.al[uj]), T(run.ar[uj]), &ud[0], &ud[1]);
+    ud[2] = T(run.a7[uj]);
+    if (wheel_row && run.acceleration_form) {
+      const Vec3<T> f = ForwardDynamics(p, m, DriveInput<T>{T(run.cur_l[uj]), T(run.cur_r[uj])});
+      const T& r = p.geometry.wheel_radius_m;
+      const T& b = p.geometry.half_track_m;
+      e[0][uj - static_cast<std::size_t>(lo)] = T(run.al[uj]) - (f[0] - b * f[1]) / r;
+      e[1][uj - static_cast<std::size_t>(lo)] = T(run.ar[uj]) - (f[0] + b * f[1]) / r;
+      if (!run.swing) continue;
+    }
+    const InverseResult<T> id = InverseDynamics(p, m, ud);
+    if (wheel_row && !run.acceleration_form) {
+      e[0][uj - static_cast<std::size_t>(lo)] = T(run.cur_l[uj]) - id.current_left_A;
+      e[1][uj - static_cast<std::size_t>(lo)] = T(run.cur_r[uj]) - id.current_right_A;
+    }
+    if (run.swing) s[static_cast<std::size_t>(j - jlo)] = id.swing_residual_Nm - M33 * T(run.a7[uj]);
+  }
+  if (!run.swing) return;
+  for (int k = lo; k < hi; ++k) {
+    if (!run.swing_ok[static_cast<std::size_t>(k)]) continue;
+    const auto i = static_cast<std::size_t>(k - jlo);
+    e[2][static_cast<std::size_t>(k - lo)] =
+        M33 * T(run.a7[static_cast<std::size_t>(k)]) + (s[i - 1] + T(10) * s[i] + s[i + 1]) / T(12);
+  }
+}
+
+// Whitened innovation at row k from raw residuals e (indexed from lo) and the AR model; `ok`
+// tells which rows are used.
+template <typename T, typename Ok>
+T Whiten(const std::vector<T>& e, int lo, int k, const ChannelNoise& nz, Ok ok) {
+  int h = 0;
+  while (h < nz.order() && k - h - 1 >= lo && ok(k - h - 1)) ++h;
+  T w = e[static_cast<std::size_t>(k - lo)];
+  for (int i = 1; i <= h; ++i) w -= T(nz.phi[static_cast<std::size_t>(h)][static_cast<std::size_t>(i - 1)]) *
+                                    e[static_cast<std::size_t>(k - i - lo)];
+  return w / T(nz.sigma[static_cast<std::size_t>(h)]);
+}
+
+// One residual block: the whitened residuals of rows [a, b) of one run, all channels.
+struct ChunkResidual {
+  const ParamTable* table;
+  const ConditionedRun* run;
+  const RunNoise* noise;
+  int a, b, history;
+
+  template <typename T>
+  bool operator()(T const* const* x, T* residuals) const {
+    const int lo = std::max(a - history, run->first_row);
+    std::vector<T> e[3];
+    RawRows(*table, x[0], *run, lo, b, e);
+    const int nch = run->swing ? 3 : 2;
+    for (int k = a; k < b; ++k) {
+      for (int c = 0; c < nch; ++c) {
+        const auto& mask = c < 2 ? run->wheel_ok : run->swing_ok;
+        T& out = residuals[(k - a) * nch + c];
+        if (!mask[static_cast<std::size_t>(k)]) {
+          out = T(0);
+          continue;
+        }
+        out = Whiten(e[c], lo, k, noise->channel[c], [&mask](int j) { return mask[static_cast<std::size_t>(j)] != 0; });
+      }
+    }
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const ParamTable* table, const ConditionedRun* run, const RunNoise* noise,
+                                     int a, int b) {
+    int history = 0;
+    for (const auto& c : noise->channel) history = std::max(history, c.order());
+    auto* f = new ceres::DynamicAutoDiffCostFunction<ChunkResidual, 8>(
+        new ChunkResidual{table, run, noise, a, b, history});
+    f->AddParameterBlock(table->num_estimated());
+    f->SetNumResiduals((b - a) * (run->swing ? 3 : 2));
+    return f;
+  }
+};
+
+struct Built {
+  std::unique_ptr<ceres::Problem> problem;
+  std::vector<ceres::ResidualBlockId> data_blocks;
+  std::vector<detail::BlockLayout> layout;  // one per data block
+  int residuals = 0;
+};
+
+Built BuildProblem(const ParamTable& table, const std::vector<ConditionedRun>& runs,
+                   const std::vector<RunNoise>& noise, const IdentifyConfig& config, double* x) {
+  Built out;
+  out.problem = std::make_unique<ceres::Problem>();
+  ceres::LossFunction* loss = nullptr;
+  if (config.robust_loss == "huber") loss = new ceres::HuberLoss(config.robust_scale);
+  if (config.robust_loss == "cauchy") loss = new ceres::CauchyLoss(config.robust_scale);
+  const int chunk = std::max(1, config.chunk_samples);
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const ConditionedRun& run = runs[r];
+    for (int a = run.first_row; a < run.end_row; a += chunk) {
+      const int b = std::min(a + chunk, run.end_row);
+      bool any = false;
+      for (int k = a; k < b && !any; ++k)
+        any = run.wheel_ok[static_cast<std::size_t>(k)] || run.swing_ok[static_cast<std::size_t>(k)];
+      if (!any) continue;
+      ceres::CostFunction* f = ChunkResidual::Create(&table, &run, &noise[r], a, b);
+      out.residuals += f->num_residuals();
+      out.data_blocks.push_back(out.problem->AddResidualBlock(f, loss, x));
+      out.layout.push_back(detail::BlockLayout{static_cast<int>(r), a, b, run.swing ? 3 : 2});
+    }
+  }
+  if (out.data_blocks.empty()) {
+    delete loss;
+    return out;
+  }
+  detail::AddBoundsAndPriors(table, x, out.problem.get());
+  return out;
+}
+
+double Sensitivity(const RobotParams<double>& p, double al, double ar, bool left) {
+  Motion<double> m{0.0, Vec3<double>(0.3, 0.0, 0.0)};
+  auto current = [&](double a_l, double a_r) {
+    Vec3<double> ud(0, 0, 0);
+    BodyFromWheelRates(p, a_l, a_r, &ud[0], &ud[1]);
+    const auto id = InverseDynamics(p, m, ud);
+    return left ? id.current_left_A : id.current_right_A;
+  };
+  return current(al, ar) - current(0, 0);
+}
+
+// d theta_ddot / d I of one wheel (its own current).
+double AccelerationPerAmp(const RobotParams<double>& p, bool left) {
+  Motion<double> m{0.0, Vec3<double>(0.3, 0.0, 0.0)};
+  auto acc = [&](double i) {
+    const Vec3<double> f = ForwardDynamics(p, m, DriveInput<double>{left ? i : 0.0, left ? 0.0 : i});
+    const double r = p.geometry.wheel_radius_m, b = p.geometry.half_track_m;
+    return left ? (f[0] - b * f[1]) / r : (f[0] + b * f[1]) / r;
+  };
+  return acc(1.0) - acc(0.0);
+}
+
+}  // namespace
+
+std::vector<ConditionedRun> ConditionRuns(const std::vector<RunLog>& logs, const RobotConfig& ref,
+                                          const IdentifyConfig& config) {
+  std::vector<ConditionedRun> runs;
+  const RobotParams<double>& p = ref.physical;
+  const double T = ref.control.period_s;
+  const double r = p.geometry.wheel_radius_m;
+  for (const RunLog& log : logs) {
+    if (!log.robot.empty() && log.robot != ref.robot)
+      throw InputError(log.path, 0, 0, "robot",
+                       "log of robot '" + log.robot + "', but the parameters are for '" + ref.robot + "'");
+    if (std::abs(log.control_period_s - T) > 1e-9 * T) {
+      std::ostringstream os;
+      os << "control period " << log.control_period_s << " s differs from the parameters' control.period_s = " << T
+         << " s (all logs must share the control period of --params)";
+      throw InputError(log.path, 0, 0, "control_period_s", os.str());
+    }
+    const int n = static_cast<int>(log.size());
+    if (n < kMinRows)
+      throw InputError(log.path, 0, 0, "", "too short: " + std::to_string(n) + " samples, at least " +
+                                               std::to_string(kMinRows) + " are needed for the differences");
+    if (log.load_present && !log.has_swing())
+      throw InputError(log.path, 0, 0, "swing_rad", "load_present is set but the log has no swing_rad column");
+    ConditionedRun c;
+    c.name = log.path;
+    c.load = log.load_present;
+    c.swing = log.load_present && log.has_swing();
+    c.period_s = T;
+    c.acceleration_form = config.acceleration_form;
+    const auto un = static_cast<std::size_t>(n);
+    for (auto* v : {&c.wl, &c.wr, &c.al, &c.ar, &c.zeta, &c.u7, &c.a7, &c.cur_l, &c.cur_r}) v->assign(un, 0.0);
+    c.wheel_ok.assign(un, 0);
+    c.swing_ok.assign(un, 0);
+    std::vector<double> il(un), ir(un);
+    for (std::size_t k = 0; k < un; ++k) {
+      if (config.current == CurrentSource::kDac) {
+        il[k] = AmplifierCurrent(p.left, log.dac_left_V[k]);
+        ir[k] = AmplifierCurrent(p.right, log.dac_right_V[k]);
+      } else {
+        il[k] = log.current_left_A[k];
+        ir[k] = log.current_right_A[k];
+      }
+    }
+    const auto& tl = log.wheel_left_rad;
+    const auto& tr = log.wheel_right_rad;
+    const int sp = std::max(1, config.wheel_difference_span);
+    c.first_row = std::max(sp + 1, 2);
+    c.end_row = n - c.first_row;
+    if (c.end_row <= c.first_row)
+      throw InputError(log.path, 0, 0, "", "too short: " + std::to_string(n) + " samples for a difference span of " +
+                                               std::to_string(sp));
+    const double hs = sp * T;
+    for (std::size_t j = 1; j + 1 < un; ++j) {
+      c.wl[j] = (tl[j + 1] - tl[j - 1]) / (2 * T);
+      c.wr[j] = (tr[j + 1] - tr[j - 1]) / (2 * T);
+      if (c.swing) {
+        const auto& z = log.swing_rad;
+        c.zeta[j] = z[j];
+        c.u7[j] = (z[j + 1] - z[j - 1]) / (2 * T);
+        c.a7[j] = (z[j + 1] - 2 * z[j] + z[j - 1]) / (T * T);
+      }
+      const int jj = static_cast<int>(j);
+      if (jj < sp || jj + sp >= n) continue;
+      const auto a = static_cast<std::size_t>(jj - sp), b = static_cast<std::size_t>(jj + sp);
+      c.al[j] = (tl[b] - 2 * tl[j] + tl[a]) / (hs * hs);
+      c.ar[j] = (tr[b] - 2 * tr[j] + tr[a]) / (hs * hs);
+      double sl = 0, sr = 0;
+      for (int m = -sp; m < sp; ++m) {
+        const double w = (sp - std::abs(m + 0.5)) / (sp * sp);
+        sl += w * il[static_cast<std::size_t>(jj + m)];
+        sr += w * ir[static_cast<std::size_t>(jj + m)];
+      }
+      c.cur_l[j] = sl;
+      c.cur_r[j] = sr;
+    }
+    const double vmin = config.min_contact_speed_mps;
+    for (int k = c.first_row; k < c.end_row; ++k) {
+      bool moving = true;
+      for (int j = k - sp; j < k + sp && moving; ++j) {
+        const auto uj = static_cast<std::size_t>(j);
+        moving = std::abs(tl[uj + 1] - tl[uj]) * r / T >= vmin && std::abs(tr[uj + 1] - tr[uj]) * r / T >= vmin;
+      }
+      c.wheel_ok[static_cast<std::size_t>(k)] = moving;
+      c.swing_ok[static_cast<std::size_t>(k)] = c.swing;
+      c.used_wheel += moving;
+      c.used_swing += c.swing;
+    }
+    // Noise: uniform quantization (q^2 / 12) through the second difference (1, -2, 1: x6).
+    const double qw = 1.0 / CountsPerRad(ref.sensors.wheel_encoder_lines, p.left.gear_ratio);
+    const double sa = qw / std::sqrt(12.0) * std::sqrt(6.0) / (hs * hs);
+    RobotParams<double> pn = p;
+    pn.load.present = false;
+    double w2 = 0;  // sum of the squared hat weights: read-back noise of the averaged current
+    for (int m = -sp; m < sp; ++m) w2 += std::pow((sp - std::abs(m + 0.5)) / (sp * sp), 2);
+    const double rb = config.current == CurrentSource::kReadback
+                          ? ref.sensors.current_noise_A / std::sqrt(ref.sensors.current_average_samples) * std::sqrt(w2)
+                          : 0.0;
+    for (int side = 0; side < 2; ++side) {
+      double var = 0;
+      if (c.acceleration_form) {
+        const double g = AccelerationPerAmp(pn, side == 0);
+        var = sa * sa + rb * rb * g * g;
+      } else {
+        const double s1 = Sensitivity(pn, 1, 0, side == 0), s2 = Sensitivity(pn, 0, 1, side == 0);
+        var = sa * sa * (s1 * s1 + s2 * s2) + rb * rb;
+      }
+      c.sigma_wheel_A[side] = std::sqrt(var);
+    }
+    const double qs = 1.0 / CountsPerRad(ref.sensors.swing_encoder_lines, ref.sensors.swing_gear_ratio);
+    const double J = p.load.inertia_kgm2[0] + p.load.mass_kg * p.load.arm_length_m * p.load.arm_length_m;
+    c.sigma_swing_Nm = J * qs / std::sqrt(12.0) * std::sqrt(6.0) / (T * T);
+    runs.push_back(std::move(c));
+  }
+  return runs;
+}
+
+ceres::CostFunction* MakeEquationErrorCost(const ParamTable* table, const ConditionedRun* run, const RunNoise* noise,
+                                           int a, int b) {
+  return ChunkResidual::Create(table, run, noise, a, b);
+}
+
+RunNoise AnalyticNoise(const ConditionedRun& run) {
+  RunNoise n;
+  const double s[3] = {run.sigma_wheel_A[0], run.sigma_wheel_A[1], run.sigma_swing_Nm};
+  for (int c = 0; c < 3; ++c) {
+    n.channel[c].phi = {{}};
+    n.channel[c].sigma = {std::max(s[c], 1e-12)};
+  }
+  return n;
+}
+
+ChannelNoise FitArNoise(const std::vector<double>& raw, int order, double fallback_sigma) {
+  ChannelNoise nz;
+  const int n = static_cast<int>(raw.size());
+  std::vector<double> g(static_cast<std::size_t>(order + 1), 0.0);
+  int used = 0;
+  for (int h = 0; h <= order; ++h) {
+    double sum = 0;
+    int cnt = 0;
+    for (int k = h; k < n; ++k) {
+      const double a = raw[static_cast<std::size_t>(k)], b = raw[static_cast<std::size_t>(k - h)];
+      if (std::isnan(a) || std::isnan(b)) continue;
+      sum += a * b;
+      ++cnt;
+    }
+    if (h == 0) used = cnt;
+    g[static_cast<std::size_t>(h)] = cnt > 0 ? sum / cnt : 0.0;
+  }
+  if (used < 20 || !(g[0] > 0)) {
+    nz.phi = {{}};
+    nz.sigma = {std::max(fallback_sigma, 1e-12)};
+    return nz;
+  }
+  nz.phi = {{}};
+  nz.sigma = {std::sqrt(g[0])};
+  double v = g[0];
+  std::vector<double> phi;
+  for (int m = 1; m <= order; ++m) {
+    double num = g[static_cast<std::size_t>(m)];
+    for (int i = 1; i < m; ++i) num -= phi[static_cast<std::size_t>(i - 1)] * g[static_cast<std::size_t>(m - i)];
+    const double kappa = num / v;
+    if (!(std::abs(kappa) < 0.999)) break;
+    std::vector<double> next(static_cast<std::size_t>(m));
+    for (int i = 1; i < m; ++i)
+      next[static_cast<std::size_t>(i - 1)] = phi[static_cast<std::size_t>(i - 1)] - kappa * phi[static_cast<std::size_t>(m - i - 1)];
+    next[static_cast<std::size_t>(m - 1)] = kappa;
+    phi = next;
+    v *= 1 - kappa * kappa;
+    nz.phi.push_back(phi);
+    nz.sigma.push_back(std::sqrt(v));
+  }
+  return nz;
+}
+
+RawResiduals EvaluateRaw(const ParamTable& table, const std::vector<double>& x, const ConditionedRun& run) {
+  const int n = static_cast<int>(run.size());
+  std::vector<double> e[3];
+  RawRows(table, x.data(), run, run.first_row, run.end_row, e);
+  RawResiduals out;
+  std::vector<double>* dst[3] = {&out.left, &out.right, &out.swing};
+  for (int c = 0; c < 3; ++c) {
+    dst[c]->assign(static_cast<std::size_t>(n), kNaN);
+    const auto& mask = c < 2 ? run.wheel_ok : run.swing_ok;
+    for (int k = run.first_row; k < run.end_row; ++k)
+      if (mask[static_cast<std::size_t>(k)])
+        (*dst[c])[static_cast<std::size_t>(k)] = e[c][static_cast<std::size_t>(k - run.first_row)];
+  }
+  return out;
+}
+
+namespace {
+
+std::vector<double> WhitenAll(const std::vector<double>& raw, const ChannelNoise& nz) {
+  const int n = static_cast<int>(raw.size());
+  std::vector<double> w(raw.size(), kNaN);
+  std::vector<double> e(raw);
+  for (double& v : e)
+    if (std::isnan(v)) v = 0;
+  for (int k = 0; k < n; ++k) {
+    if (std::isnan(raw[static_cast<std::size_t>(k)])) continue;
+    w[static_cast<std::size_t>(k)] =
+        Whiten(e, 0, k, nz, [&raw](int j) { return !std::isnan(raw[static_cast<std::size_t>(j)]); });
+  }
+  return w;
+}
+
+ceres::Solver::Summary Solve(ceres::Problem* problem, const IdentifyConfig& config) {
+  ceres::Solver::Options o = detail::SolverOptions(config.solver, detail::ParseLinearSolver(config.solver.linear_solver));
+  ceres::Solver::Summary s;
+  ceres::Solve(o, problem, &s);
+  return s;
+}
+
+}  // namespace
+
+IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, const RobotConfig& reference,
+                                     const IdentifyConfig& config) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ParamTable table(reference.physical, config.parameters, config.distribution);
+  if (table.num_estimated() == 0) throw std::invalid_argument("the config estimates no parameter");
+  std::vector<RunNoise> noise;
+  for (const auto& r : runs) noise.push_back(AnalyticNoise(r));
+  std::vector<double> x = table.InitialValues();
+
+  // Pass 1: analytic noise levels.
+  Built b1 = BuildProblem(table, runs, noise, config, x.data());
+  if (b1.data_blocks.empty())
+    throw NotIdentifiable("no sample is usable: the robot never moves faster than min_contact_speed_mps and no swing is logged");
+  ceres::Solver::Summary s1 = Solve(b1.problem.get(), config);
+  if (!s1.IsSolutionUsable()) throw NotIdentifiable("the first equation-error pass failed: " + s1.message);
+
+  // Pass 2: AR noise from the pass-1 residuals, whitened problem.
+  IdentifyResult res;
+  std::vector<std::string> dropped, directions;
+  ceres::Solver::Summary s2;
+  Built b2;
+  int total_iterations = s1.iterations.empty() ? 0 : static_cast<int>(s1.iterations.size()) - 1;
+  if (config.ar_order > 0) {
+    for (std::size_t r = 0; r < runs.size(); ++r) {
+      const RawResiduals raw = EvaluateRaw(table, x, runs[r]);
+      noise[r].channel[0] = FitArNoise(raw.left, config.ar_order, runs[r].sigma_wheel_A[0]);
+      noise[r].channel[1] = FitArNoise(raw.right, config.ar_order, runs[r].sigma_wheel_A[1]);
+      noise[r].channel[2] = FitArNoise(raw.swing, config.ar_order, runs[r].sigma_swing_Nm);
+    }
+  }
+  for (int round = 0;; ++round) {
+    b2 = BuildProblem(table, runs, noise, config, x.data());
+    s2 = Solve(b2.problem.get(), config);
+    total_iterations += s2.iterations.empty() ? 0 : static_cast<int>(s2.iterations.size()) - 1;
+    if (!s2.IsSolutionUsable()) throw NotIdentifiable("the equation-error solve failed: " + s2.message);
+    Eigen::VectorXd sv;
+    std::vector<std::string> fix =
+        detail::Unidentifiable(b2.problem.get(), b2.data_blocks, x.data(), table, config.max_relative_std, &directions, &sv);
+    res.singular_values = sv;
+    if (fix.empty()) break;
+    // Fix the unidentifiable ones at their starting values and solve again without them.
+    std::vector<double> keep;
+    ParamTable next = table;
+    for (const auto& name : fix) {
+      for (const auto& e : table.entries())
+        if (e.name == name) next = next.WithFixed(name, e.value);
+      dropped.push_back(name);
+    }
+    for (int e : next.estimated()) {
+      const auto& est = table.estimated();
+      const auto it = std::find(est.begin(), est.end(), e);
+      keep.push_back(x[static_cast<std::size_t>(it - est.begin())]);
+    }
+    table = next;
+    x = keep;
+    if (table.num_estimated() == 0) {
+      std::string list;
+      for (const auto& d : directions) list += "\n  " + d;
+      throw NotIdentifiable("no estimated parameter is determined by these data:" + list);
+    }
+    if (round > 20) throw NotIdentifiable("identifiability analysis did not settle");
+  }
+
+  Eigen::MatrixXd cov;
+  if (!detail::ParameterCovariance(b2.problem.get(), x.data(), table.num_estimated(), config.solver.threads, &cov))
+    throw NotIdentifiable("the covariance is rank deficient at the solution");
+  if (config.hac_lags > 0)
+    cov = detail::SandwichCovariance(b2.problem.get(), b2.data_blocks, b2.layout, x.data(), cov, config.hac_lags);
+
+  res.method = Method::kEquationError;
+  res.current = config.current;
+  res.directions = directions;
+  res.noise = noise;
+  detail::FillSolverReport(s2, "equation-error", &res);
+  res.solver.iterations = total_iterations;
+  res.solver.residuals = b2.residuals;
+  res.solver.residual_blocks = static_cast<int>(b2.data_blocks.size());
+  detail::AssembleEstimates(table, x, cov, reference, config, dropped, &res);
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    RawResiduals raw = EvaluateRaw(table, x, runs[r]);
+    res.whitened[0].push_back(WhitenAll(raw.left, noise[r].channel[0]));
+    res.whitened[1].push_back(WhitenAll(raw.right, noise[r].channel[1]));
+    res.whitened[2].push_back(WhitenAll(raw.swing, noise[r].channel[2]));
+    res.residuals.push_back(std::move(raw));
+  }
+  res.solver.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace wmrid::id

@@ -1,0 +1,89 @@
+// Validation of identified parameters by simulation under the logged input (see identify.hpp).
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "wmrid/control/runner.hpp"
+#include "wmrid/identification/identify.hpp"
+
+namespace wmrid::id {
+
+double FitPercent(const std::vector<double>& y, const std::vector<double>& yhat) {
+  if (y.size() != yhat.size()) throw std::invalid_argument("FitPercent: lengths differ");
+  if (y.empty()) return NAN;
+  double mean = 0;
+  for (double v : y) mean += v;
+  mean /= static_cast<double>(y.size());
+  double num = 0, den = 0;
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    num += (y[k] - yhat[k]) * (y[k] - yhat[k]);
+    den += (y[k] - mean) * (y[k] - mean);
+  }
+  if (!(den > 0)) return NAN;
+  return 100.0 * (1.0 - std::sqrt(num / den));
+}
+
+Simulation SimulateLoggedInput(const RunLog& log, const RobotConfig& params) {
+  const std::size_t n = log.size();
+  if (n < 3) throw std::invalid_argument("SimulateLoggedInput: at least 3 rows are needed");
+  RobotConfig cfg = params;
+  cfg.physical.load.present = log.load_present;
+  const double T = cfg.control.period_s;
+  const double r = cfg.physical.geometry.wheel_radius_m, b = cfg.physical.geometry.half_track_m;
+  RunOptions o;
+  o.samples = static_cast<int>(n);
+  o.seed = log.seed;
+  o.plant.disturbance = false;
+  o.initial.theta_left_rad = log.wheel_left_rad[0];
+  o.initial.theta_right_rad = log.wheel_right_rad[0];
+  const double wl = (log.wheel_left_rad[1] - log.wheel_left_rad[0]) / T;
+  const double wr = (log.wheel_right_rad[1] - log.wheel_right_rad[0]) / T;
+  o.initial.u1_mps = r * (wl + wr) / 2;
+  o.initial.u6_radps = r * (wr - wl) / (2 * b);
+  o.initial.stuck = wl == 0 && wr == 0;
+  if (log.load_present && log.has_swing()) {
+    o.initial.swing_rad = log.swing_rad[0];
+    o.initial.u7_radps = (log.swing_rad[1] - log.swing_rad[0]) / T;
+  }
+  ReplayController replay(log.dac_left_V, log.dac_right_V);
+  const RunResult res = RunClosedLoop(cfg, replay, o);
+  Simulation s;
+  for (auto& c : s.channel) c.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    s.channel[kFitWheelLeft][k] = res.states[k].theta_left_rad;
+    s.channel[kFitWheelRight][k] = res.states[k].theta_right_rad;
+    s.channel[kFitSwing][k] = res.states[k].swing_rad;
+  }
+  s.fit_percent[kFitWheelLeft] = FitPercent(log.wheel_left_rad, s.channel[kFitWheelLeft]);
+  s.fit_percent[kFitWheelRight] = FitPercent(log.wheel_right_rad, s.channel[kFitWheelRight]);
+  if (log.load_present && log.has_swing()) s.fit_percent[kFitSwing] = FitPercent(log.swing_rad, s.channel[kFitSwing]);
+  else s.channel[kFitSwing].clear();
+  return s;
+}
+
+std::vector<double> Autocorrelation(const std::vector<double>& e, int max_lag, int* used) {
+  const int n = static_cast<int>(e.size());
+  double mean = 0;
+  int cnt = 0;
+  for (double v : e)
+    if (std::isfinite(v)) mean += v, ++cnt;
+  if (used) *used = cnt;
+  std::vector<double> r(static_cast<std::size_t>(std::max(max_lag, 0) + 1), NAN);
+  if (cnt < 2) return r;
+  mean /= cnt;
+  double c0 = 0;
+  for (double v : e)
+    if (std::isfinite(v)) c0 += (v - mean) * (v - mean);
+  if (!(c0 > 0)) return r;
+  for (int h = 0; h <= max_lag; ++h) {
+    double c = 0;
+    for (int k = h; k < n; ++k) {
+      const double a = e[static_cast<std::size_t>(k)], b = e[static_cast<std::size_t>(k - h)];
+      if (std::isfinite(a) && std::isfinite(b)) c += (a - mean) * (b - mean);
+    }
+    r[static_cast<std::size_t>(h)] = c / c0;
+  }
+  return r;
+}
+
+}  // namespace wmrid::id

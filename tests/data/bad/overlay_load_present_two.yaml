@@ -1,0 +1,3 @@
+robot: concic3
+load:
+  present: 2

@@ -1,0 +1,4 @@
+robot: pioneer3dx
+drive:
+  left:
+    amplifier: {gain_A_per_V: 2.6, offset_A: -0.03}

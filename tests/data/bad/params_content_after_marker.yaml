@@ -1,0 +1,4 @@
+%YAML:1.0
+--- robot: concic3
+description:
+w1

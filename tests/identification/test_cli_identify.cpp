@@ -1,0 +1,211 @@
+// `wmrid identify` end to end: logs made in the test on truth.yaml (runs.hpp), the calibration
+// from `wmrid calibrate all` on the shipped bench data; bad input gives exit 2 naming the file and
+// the key or line, a standing-still log exit 3, and neither writes any output.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+
+#include "../apps/cli_util.hpp"
+#include "runs.hpp"
+#include "wmrid/datasets/params_io.hpp"
+#include "wmrid/datasets/run_log.hpp"
+
+namespace wmrid {
+namespace {
+
+namespace fs = std::filesystem;
+using test::RunWmrid;
+using test::ScratchDir;
+
+void WriteText(const fs::path& p, const std::string& s) { std::ofstream(p) << s; }
+
+// The value of "key": number in the first object named `object` of a JSON text.
+double JsonNumber(const std::string& json, const std::string& object, const std::string& key) {
+  const auto at = json.find("\"" + object + "\"");
+  if (at == std::string::npos) return NAN;
+  const std::regex re("\"" + key + "\": (-?[0-9.eE+-]+)");
+  std::smatch m;
+  const std::string rest = json.substr(at);
+  if (!std::regex_search(rest, m, re)) return NAN;
+  return std::stod(m[1]);
+}
+
+class CliIdentify : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(ScratchDir("identify_fixture"));
+    const auto r = RunWmrid("calibrate all --dir datasets/concic3/calibration --out " + (*dir_ / "cal.yaml").string());
+    ASSERT_EQ(r.status, 0) << r.err;
+    const RobotConfig truth = test::Truth(), nominal = test::Nominal();
+    fs::create_directories(*dir_ / "runs");
+    WriteRunLog((*dir_ / "runs" / "SL_2.csv").string(), test::MakePresetRun("SL_2", truth, nominal, 301));
+    WriteRunLog((*dir_ / "runs" / "LC_2.csv").string(), test::MakePresetRun("LC_2", truth, nominal, 302));
+    WriteRunLog((*dir_ / "runs" / "swing.csv").string(), test::MakeSwingRelease(truth, 303));
+    WriteRunLog((*dir_ / "SL_1.csv").string(), test::MakePresetRun("SL_1", truth, nominal, 304));
+    WriteRunLog((*dir_ / "SL_2b.csv").string(), test::MakePresetRun("SL_2", truth, nominal, 305));
+    WriteRunLog((*dir_ / "still.csv").string(), test::MakeStill(truth, 306));
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static std::string F(const std::string& name) { return (*dir_ / name).string(); }
+  static std::string Base() {
+    return "identify --params datasets/concic3/nominal.yaml --calibration " + F("cal.yaml");
+  }
+  static fs::path* dir_;
+};
+fs::path* CliIdentify::dir_ = nullptr;
+
+TEST_F(CliIdentify, JointFitWritesParamsJsonAndReport) {
+  const fs::path d = ScratchDir("identify_ok");
+  const std::string out = (d / "identified.yaml").string();
+  const auto r = RunWmrid(Base() + " --log-dir " + F("runs") + " --hold-out " + F("SL_1.csv") + " --out " + out +
+                          " --report " + (d / "rep").string() + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  // The file loads as a complete parameter set with a std section (as `run`/`compare` read it).
+  ParamStd std_out;
+  const RobotConfig id = ReadParams(out, &std_out);
+  EXPECT_EQ(id.robot, "concic3");
+  EXPECT_TRUE(std_out.std.count("tire.rolling_coefficient"));
+  const RobotConfig truth = test::Truth();
+  EXPECT_NEAR(EffectiveMass(id.physical) / EffectiveMass(truth.physical), 1.0, 0.01);
+  // JSON on stdout, text on stderr.
+  ASSERT_EQ(r.out.front(), '{') << r.out;
+  for (const char* key : {"\"parameters\"", "\"not_identifiable\"", "\"fit\"", "\"solver\"", "\"correlation\"",
+                          "\"interval95\"", "\"base.load_pendulum_frequency_radps\"", "\"SL_1\"", "\"swing\""})
+    EXPECT_NE(r.out.find(key), std::string::npos) << key;
+  EXPECT_NE(r.err.find("current input: DAC command"), std::string::npos) << r.err;
+  const double m = JsonNumber(r.out, "base.effective_mass_kg", "value");
+  const double s = JsonNumber(r.out, "base.effective_mass_kg", "std");
+  EXPECT_NEAR(m, EffectiveMass(truth.physical), 4 * s);
+  // Held-out straight line: identified parameters reproduce the wheel angles, the nominal ones less.
+  const auto at = r.out.find("\"SL_1\"");
+  ASSERT_NE(at, std::string::npos);
+  const std::string held = r.out.substr(at);
+  EXPECT_NE(held.find("\"used\": false"), std::string::npos);
+  const double fit_id = JsonNumber(held, "identified", "wheel_left_rad");
+  const double fit_nom = JsonNumber(held, "nominal", "wheel_left_rad");
+  EXPECT_GE(fit_id, 95.0);
+  EXPECT_LT(fit_nom, fit_id - 10.0);
+  // The report folder.
+  for (const char* f : {"identification.json", "identification.txt", "SL_2_equation_error.png", "SL_2_simulation.png",
+                        "LC_2_equation_error.png", "SL_1_simulation.png", "swing_equation_error.png"})
+    EXPECT_TRUE(fs::exists(d / "rep" / f)) << f;
+  EXPECT_EQ(test::Slurp((d / "rep" / "identification.json").string()), r.out);
+  const std::string txt = test::Slurp((d / "rep" / "identification.txt").string());
+  EXPECT_NE(txt.find("±"), std::string::npos);
+  EXPECT_NE(txt.find("95 %"), std::string::npos);
+}
+
+TEST_F(CliIdentify, StraightLinesOnlyReportYawAndLoadNotIdentifiable) {
+  const fs::path d = ScratchDir("identify_sl");
+  const auto r = RunWmrid(Base() + " --log " + F("runs/SL_2.csv") + " --log " + F("SL_1.csv") + " --out " +
+                          (d / "id.yaml").string() + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto at = r.out.find("\"not_identifiable\"");
+  ASSERT_NE(at, std::string::npos);
+  const std::string list = r.out.substr(at, r.out.find(']', at) - at);
+  for (const char* n : {"base.effective_yaw_inertia_kgm2", "load.mass_kg", "base.load_first_moment_kgm"})
+    EXPECT_NE(list.find(n), std::string::npos) << n << "\n" << list;
+  EXPECT_EQ(list.find("base.effective_mass_kg"), std::string::npos);
+}
+
+TEST_F(CliIdentify, StandingStillIsNotIdentifiableExit3) {
+  const fs::path d = ScratchDir("identify_still");
+  const auto r = RunWmrid(Base() + " --log " + F("still.csv") + " --out " + (d / "id.yaml").string() + " --report " +
+                          (d / "rep").string());
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find("not identifiable"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_FALSE(fs::exists(d / "id.yaml"));
+  EXPECT_FALSE(fs::exists(d / "rep"));
+}
+
+struct BadCase {
+  const char* name;
+  const char* expect;  // substring of the message
+};
+
+// Each case edits a good log (or the config) and must give exit 2, the file in the message, no output.
+TEST_F(CliIdentify, BadInputExit2NamesFileAndWritesNothing) {
+  const std::string good = test::Slurp(F("SL_1.csv"));
+  auto replace = [](std::string s, const std::string& from, const std::string& to) {
+    const auto at = s.find(from);
+    if (at != std::string::npos) s.replace(at, from.size(), to);
+    return s;
+  };
+  // Missing column: rename the header of wheel_left_rad.
+  std::string missing = replace(good, "wheel_left_rad", "wheel_lft_rad");
+  // Another robot.
+  std::string robot = replace(good, "# robot: concic3", "# robot: other_wmr");
+  // Too short: metadata, header and 5 rows.
+  std::string shortlog;
+  {
+    std::istringstream is(good);
+    std::string line;
+    int data = 0;
+    while (std::getline(is, line) && data < 6) {
+      shortlog += line + "\n";
+      if (line.rfind("#", 0) != 0) ++data;
+    }
+  }
+  // NaN: the wheel angle of the 20th data row.
+  std::string nan = good;
+  {
+    std::size_t at = nan.find("\nt_s") != std::string::npos ? nan.find("\nt_s") : nan.find("t_s");
+    for (int i = 0; i < 20; ++i) at = nan.find('\n', at + 1);
+    const auto comma = nan.find(',', at);
+    const auto next = nan.find_first_of(",\n", comma + 1);
+    nan.replace(comma + 1, next - comma - 1, "nan");
+  }
+  // Another control period: the same rows stamped at 0.05 s.
+  std::string period = replace(good, "# control_period_s: 0.1", "# control_period_s: 0.05");
+  {
+    RunLog log = ReadRunLog(F("SL_1.csv"));
+    log.control_period_s = 0.05;
+    for (std::size_t k = 0; k < log.size(); ++k) log.t_s[k] = 0.05 * static_cast<double>(k);
+    period = FormatRunLog(log);
+  }
+  const fs::path d = ScratchDir("identify_bad");
+  const std::vector<std::pair<std::string, std::string>> logs = {
+      {"missing", missing}, {"robot", robot}, {"short", shortlog}, {"nan", nan}, {"period", period}};
+  const std::map<std::string, std::string> expect = {{"missing", "wheel_left_rad"},
+                                                     {"robot", "robot"},
+                                                     {"short", ""},
+                                                     {"nan", "non-finite"},
+                                                     {"period", "control_period_s"}};
+  for (const auto& [name, text] : logs) {
+    const fs::path log = d / (name + ".csv");
+    WriteText(log, text);
+    const auto r = RunWmrid(Base() + " --log " + F("runs/SL_2.csv") + " --log " + log.string() + " --out " +
+                            (d / "id.yaml").string() + " --report " + (d / "rep").string());
+    EXPECT_EQ(r.status, 2) << name << ": " << r.err;
+    EXPECT_NE(r.err.find(log.string()), std::string::npos) << name << ": " << r.err;
+    EXPECT_NE(r.err.find(expect.at(name)), std::string::npos) << name << ": " << r.err;
+    EXPECT_FALSE(fs::exists(d / "id.yaml")) << name;
+    EXPECT_FALSE(fs::exists(d / "rep")) << name;
+  }
+  // A config naming an unknown parameter.
+  WriteText(d / "cfg.yaml", "parameters:\n  - { name: body.mass_kg, status: free }\n  - { name: body.colour, status: free }\n");
+  const auto r = RunWmrid(Base() + " --log " + F("runs/SL_2.csv") + " --config " + (d / "cfg.yaml").string() +
+                          " --out " + (d / "id.yaml").string());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find((d / "cfg.yaml").string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("parameters[1].name"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("body.colour"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "id.yaml"));
+}
+
+TEST_F(CliIdentify, ReadbackCurrentIsSaid) {
+  const fs::path d = ScratchDir("identify_rb");
+  const auto r = RunWmrid(Base() + " --log " + F("runs/SL_2.csv") + " --log " + F("runs/LC_2.csv") +
+                          " --current readback --out " + (d / "id.json").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("current input: amplifier read-back"), std::string::npos) << r.out;
+  EXPECT_NO_THROW(ReadParams((d / "id.json").string()));
+}
+
+}  // namespace
+}  // namespace wmrid
