@@ -10,7 +10,7 @@ void AddAllCommands(CLI::App& app) {
   app.require_subcommand(1);
   for (auto add : {&AddDemoCommand, &AddSimulateCommand, &AddCalibrateCommand, &AddTrajectoryCommand,
                    &AddRunCommand, &AddScoreCommand, &AddIdentifyCommand, &AddCompareCommand}) {
-    if (add) add(app);  // DEVELOPMENT ONLY: commands not linked yet are weak and null
+    add(app);
   }
 }
 

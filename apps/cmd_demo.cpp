@@ -64,7 +64,6 @@ void RunDemo(const DemoArgs& a) {
               o + "/calibration"});
 
   Progress("\n== 2. identify inertial, tire-friction and load parameters from the logged runs");
-  if (!AddIdentifyCommand) throw NoResult("this build has no `wmrid identify`: the pipeline stops after calibration");
   RunQuietly({"identify", "--params", d + "/nominal.yaml", "--calibration", o + "/calibration.yaml", "--log-dir",
               d + "/runs", "--out", o + "/identified.yaml", "--report", o + "/identification"});
 

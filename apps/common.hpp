@@ -132,15 +132,14 @@ inline void Progress(const std::string& text) {
 }
 
 // Each subcommand registers itself here (one file each: cmd_<name>.cpp).
-// DEVELOPMENT ONLY: weak until every command file is linked.
-__attribute__((weak)) void AddDemoCommand(CLI::App& app);       // cmd_demo.cpp
-__attribute__((weak)) void AddCompareCommand(CLI::App& app);    // cmd_compare.cpp
-__attribute__((weak)) void AddSimulateCommand(CLI::App& app);   // cmd_simulate.cpp
-__attribute__((weak)) void AddCalibrateCommand(CLI::App& app);  // cmd_calibrate.cpp
-__attribute__((weak)) void AddTrajectoryCommand(CLI::App& app); // cmd_trajectory.cpp
-__attribute__((weak)) void AddRunCommand(CLI::App& app);        // cmd_run.cpp
-__attribute__((weak)) void AddScoreCommand(CLI::App& app);      // cmd_score.cpp
-__attribute__((weak)) void AddIdentifyCommand(CLI::App& app);   // cmd_identify.cpp
+void AddDemoCommand(CLI::App& app);       // cmd_demo.cpp
+void AddCompareCommand(CLI::App& app);    // cmd_compare.cpp
+void AddSimulateCommand(CLI::App& app);   // cmd_simulate.cpp
+void AddCalibrateCommand(CLI::App& app);  // cmd_calibrate.cpp
+void AddTrajectoryCommand(CLI::App& app); // cmd_trajectory.cpp
+void AddRunCommand(CLI::App& app);        // cmd_run.cpp
+void AddScoreCommand(CLI::App& app);      // cmd_score.cpp
+void AddIdentifyCommand(CLI::App& app);   // cmd_identify.cpp
 
 
 // Registers every subcommand on `app`.
