@@ -2,6 +2,7 @@
 wmrid_test(test_identification
   SOURCES
     test_equation_error.cpp
+    test_output_error.cpp
   DEPS wmrid::identification wmrid::control)
 wmrid_test(test_cli_identify
   SOURCES
