@@ -43,20 +43,6 @@ std::string Row(const CompareRun& r) {
   return b;
 }
 
-Json IndicesJson(const TrackingIndices& x) {
-  Json j = Json::Object();
-  auto put = [&](const char* k, const ErrorIndex& e) {
-    j[k]["rms"] = e.rms;
-    j[k]["max"] = e.max;
-    j[k]["ss"] = e.ss;
-  };
-  put("path_length_m", x.path_length_m);
-  put("forward_speed_mps", x.forward_speed_mps);
-  put("heading_rad", x.heading_rad);
-  put("yaw_rate_radps", x.yaw_rate_radps);
-  return j;
-}
-
 std::string Ratio(double a, double b) {
   char buf[32];
   if (!(b > 0)) return "n/a";

@@ -9,6 +9,9 @@
 
 namespace wmrid::app {
 
+// The DESIGN.md §7 "indices" object (defined in cmd_run.cpp, shared by run, score and compare).
+Json IndicesJson(const TrackingIndices& x);
+
 struct CompareSources {
   std::string plant, before, after;
   bool plant_is_model = false;
