@@ -145,14 +145,9 @@ SummaryTable IdentificationSummary(const RobotConfig& nominal, const RobotConfig
   const Base bases[] = {
       {"base.effective_mass_kg", [](const RobotParams<double>& p) { return EffectiveMass(p); }},
       {"base.effective_yaw_inertia_kgm2", [](const RobotParams<double>& p) { return EffectiveYawInertia(p); }},
-      {"base.load_first_moment_kgm", [](const RobotParams<double>& p) { return p.load.mass_kg * p.load.arm_length_m; }},
-      {"base.load_swing_inertia_kgm2",
-       [](const RobotParams<double>& p) { return p.load.inertia_kgm2[0] + p.load.mass_kg * p.load.arm_length_m * p.load.arm_length_m; }},
-      {"base.load_pendulum_frequency_radps",
-       [](const RobotParams<double>& p) {
-         const double F = p.load.mass_kg * p.load.arm_length_m;
-         return std::sqrt(kGravity_mps2 * F / (p.load.inertia_kgm2[0] + F * p.load.arm_length_m));
-       }},
+      {"base.load_first_moment_kgm", [](const RobotParams<double>& p) { return LoadFirstMoment(p); }},
+      {"base.load_swing_inertia_kgm2", [](const RobotParams<double>& p) { return LoadSwingInertia(p); }},
+      {"base.load_pendulum_frequency_radps", [](const RobotParams<double>& p) { return LoadPendulumFrequency(p); }},
   };
   for (const auto& b : bases) {
     const double vn = b.f(nominal.physical), vt = b.f(truth.physical), vi = b.f(id.physical);

@@ -103,10 +103,9 @@ TrackingController::Sensed TrackingController::Sense(const ControlSample& sample
   prev_theta_[1] = x.theta_rad[1];
   prev_swing_ = x.swing_rad;
   have_prev_ = true;
-  x.s_m = r * (x.theta_rad[0] + x.theta_rad[1]) / 2;
-  x.psi_rad = r * (x.theta_rad[1] - x.theta_rad[0]) / (2 * b);
-  x.u1_mps = r * (x.dtheta_radps[0] + x.dtheta_radps[1]) / 2;
-  x.u6_radps = r * (x.dtheta_radps[1] - x.dtheta_radps[0]) / (2 * b);
+  // Eq. 3.30 inverted, on the angles (dead reckoning) and on their first differences.
+  BodyFromWheelRates(p_, x.theta_rad[0], x.theta_rad[1], &x.s_m, &x.psi_rad);
+  BodyFromWheelRates(p_, x.dtheta_radps[0], x.dtheta_radps[1], &x.u1_mps, &x.u6_radps);
 
   const DesiredState d = ref_.At(sample.t_s);
   const DesiredState dp = ref_.At(sample.t_s - T_);

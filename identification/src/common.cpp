@@ -223,12 +223,7 @@ namespace {
 double NamedValue(const ParamTable& t, const std::vector<double>& x, bool load, const std::string& name) {
   const RobotParams<double> p = t.Make<double>(x.data(), true);
   (void)load;
-  if (name == kPendulumFrequencyName) {
-    double F = 0, J = 0;
-    ValueOf(p, kBaseNames[kBaseLoadFirstMoment], &F);
-    ValueOf(p, kBaseNames[kBaseLoadSwingInertia], &J);
-    return std::sqrt(kGravity_mps2 * F / J);
-  }
+  if (name == kPendulumFrequencyName) return LoadPendulumFrequency(p);
   double v = 0;
   ValueOf(p, name, &v);
   return v;
@@ -303,10 +298,7 @@ void AssembleEstimates(const ParamTable& table, const std::vector<double>& x, co
     RobotParams<double> nom = reference.physical;
     nom.load.present = true;
     if (name == kPendulumFrequencyName) {
-      double F = 0, J = 0;
-      ValueOf(nom, kBaseNames[kBaseLoadFirstMoment], &F);
-      ValueOf(nom, kBaseNames[kBaseLoadSwingInertia], &J);
-      est.nominal = std::sqrt(kGravity_mps2 * F / J);
+      est.nominal = LoadPendulumFrequency(nom);
     } else {
       ValueOf(nom, name, &est.nominal);
     }

@@ -289,7 +289,7 @@ std::vector<ConditionedRun> ConditionRuns(const std::vector<RunLog>& logs, const
       c.sigma_wheel_A[side] = std::sqrt(var);
     }
     const double qs = 1.0 / CountsPerRad(ref.sensors.swing_encoder_lines, ref.sensors.swing_gear_ratio);
-    const double J = p.load.inertia_kgm2[0] + p.load.mass_kg * p.load.arm_length_m * p.load.arm_length_m;
+    const double J = LoadSwingInertia(p);
     c.sigma_swing_Nm = J * qs / std::sqrt(12.0) * std::sqrt(6.0) / (T * T);
     runs.push_back(std::move(c));
   }

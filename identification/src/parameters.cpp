@@ -31,8 +31,8 @@ double BaseValue(const RobotParams<double>& p, int base) {
   switch (base) {
     case kBaseEffectiveMass: return EffectiveMass(p);
     case kBaseEffectiveYaw: return EffectiveYawInertia(p);
-    case kBaseLoadFirstMoment: return p.load.mass_kg * p.load.arm_length_m;
-    default: return p.load.inertia_kgm2[0] + p.load.mass_kg * p.load.arm_length_m * p.load.arm_length_m;
+    case kBaseLoadFirstMoment: return LoadFirstMoment(p);
+    default: return LoadSwingInertia(p);
   }
 }
 

@@ -29,7 +29,6 @@ Simulation SimulateLoggedInput(const RunLog& log, const RobotConfig& params) {
   RobotConfig cfg = params;
   cfg.physical.load.present = log.load_present;
   const double T = cfg.control.period_s;
-  const double r = cfg.physical.geometry.wheel_radius_m, b = cfg.physical.geometry.half_track_m;
   RunOptions o;
   o.samples = static_cast<int>(n);
   o.seed = log.seed;
@@ -38,8 +37,7 @@ Simulation SimulateLoggedInput(const RunLog& log, const RobotConfig& params) {
   o.initial.theta_right_rad = log.wheel_right_rad[0];
   const double wl = (log.wheel_left_rad[1] - log.wheel_left_rad[0]) / T;
   const double wr = (log.wheel_right_rad[1] - log.wheel_right_rad[0]) / T;
-  o.initial.u1_mps = r * (wl + wr) / 2;
-  o.initial.u6_radps = r * (wr - wl) / (2 * b);
+  BodyFromWheelRates(cfg.physical, wl, wr, &o.initial.u1_mps, &o.initial.u6_radps);
   o.initial.stuck = wl == 0 && wr == 0;
   if (log.load_present && log.has_swing()) {
     o.initial.swing_rad = log.swing_rad[0];

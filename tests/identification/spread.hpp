@@ -34,12 +34,7 @@ struct SpreadRow {
 inline double TruthValue(const RobotConfig& truth, const std::string& name) {
   RobotParams<double> p = truth.physical;
   p.load.present = true;
-  if (name == id::kPendulumFrequencyName) {
-    double F = 0, J = 0;
-    id::ValueOf(p, id::kBaseNames[id::kBaseLoadFirstMoment], &F);
-    id::ValueOf(p, id::kBaseNames[id::kBaseLoadSwingInertia], &J);
-    return std::sqrt(kGravity_mps2 * F / J);
-  }
+  if (name == id::kPendulumFrequencyName) return LoadPendulumFrequency(p);
   double v = NAN;
   id::ValueOf(p, name, &v);
   return v;

@@ -177,12 +177,7 @@ const Estimate& Find(const IdentifyResult& r, const std::string& name) {
 double TruthOf(const RobotConfig& truth, const std::string& name) {
   RobotParams<double> p = truth.physical;
   p.load.present = true;
-  if (name == kPendulumFrequencyName) {
-    double F = 0, J = 0;
-    ValueOf(p, kBaseNames[kBaseLoadFirstMoment], &F);
-    ValueOf(p, kBaseNames[kBaseLoadSwingInertia], &J);
-    return std::sqrt(kGravity_mps2 * F / J);
-  }
+  if (name == kPendulumFrequencyName) return LoadPendulumFrequency(p);
   double v = NAN;
   ValueOf(p, name, &v);
   return v;

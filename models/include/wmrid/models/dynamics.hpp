@@ -155,6 +155,23 @@ T EffectiveYawInertia(const RobotParams<T>& p) {
          T(2) * p.wheel.yaw_inertia_kgm2;
 }
 
+// The load's first moment m_E z [kg m] and swing inertia about the pivot I1E + m_E z^2 [kg m^2]
+// (M33), and the small-swing pendulum frequency sqrt(g m_E z / (I1E + m_E z^2)) [rad/s] of a
+// vehicle held still: the combinations the load's own equation can determine.
+template <typename T>
+T LoadFirstMoment(const RobotParams<T>& p) {
+  return p.load.mass_kg * p.load.arm_length_m;
+}
+template <typename T>
+T LoadSwingInertia(const RobotParams<T>& p) {
+  return p.load.inertia_kgm2[0] + p.load.mass_kg * p.load.arm_length_m * p.load.arm_length_m;
+}
+template <typename T>
+T LoadPendulumFrequency(const RobotParams<T>& p) {
+  using std::sqrt;
+  return sqrt(T(kGravity_mps2) * LoadFirstMoment(p) / LoadSwingInertia(p));
+}
+
 // M(zeta), Eq. 3.74 (identity third row and column without a load).
 template <typename T>
 Mat3<T> MassMatrix(const RobotParams<T>& p, const T& swing_rad) {
@@ -176,7 +193,7 @@ Mat3<T> MassMatrix(const RobotParams<T>& p, const T& swing_rad) {
   M(0, 1) = M(1, 0) = -z * mE * s;
   M(1, 1) += mE * (z * z * s * s + i * i) + IE[1] * s * s + IE[2] * c * c;
   M(1, 2) = M(2, 1) = z * i * mE * c;
-  M(2, 2) = z * z * mE + IE[0];
+  M(2, 2) = LoadSwingInertia(p);
   return M;
 }
 
