@@ -97,11 +97,35 @@ std::string Direction(const Eigen::VectorXd& v, const std::vector<std::string>& 
 
 }  // namespace
 
-std::vector<std::string> Unidentifiable(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>&, double* x,
-                                        const ParamTable& table, double max_relative_std,
-                                        std::vector<std::string>* directions, Eigen::VectorXd* singular_values) {
+Eigen::VectorXd MarginalRelativeStd(const Eigen::MatrixXd& fisher, const double* x, const ParamTable& table) {
   const int n = table.num_estimated();
-  const Eigen::MatrixXd F = Fisher(problem, x, n);
+  Eigen::VectorXd scale(n);
+  for (int j = 0; j < n; ++j) {
+    const auto& e = table.entries()[static_cast<std::size_t>(table.estimated()[static_cast<std::size_t>(j)])];
+    double s = std::max(std::abs(x[j]), std::abs(e.reference));
+    scale[j] = s > 1e-9 ? s : 1.0;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(scale.asDiagonal() * fisher * scale.asDiagonal());
+  const Eigen::VectorXd lam = es.eigenvalues();
+  const double lmax = lam.maxCoeff();
+  Eigen::VectorXd rel = Eigen::VectorXd::Zero(n);
+  for (int k = 0; k < n; ++k) {
+    const Eigen::VectorXd v2 = es.eigenvectors().col(k).cwiseAbs2();
+    if (lam[k] > lmax * 1e-13 && lam[k] > 0) {
+      rel += v2 / lam[k];
+    } else {
+      for (int j = 0; j < n; ++j)
+        if (v2[j] > 1e-6) rel[j] = INFINITY;
+    }
+  }
+  return rel.cwiseSqrt();
+}
+
+std::vector<std::string> Unidentifiable(const Information& info, const double* x, const ParamTable& table,
+                                        double max_relative_std, std::vector<std::string>* directions,
+                                        Eigen::VectorXd* singular_values) {
+  const int n = table.num_estimated();
+  const Eigen::MatrixXd& F = info.fisher;
   Eigen::VectorXd scale(n);
   std::vector<std::string> names;
   for (int j = 0; j < n; ++j) {
@@ -112,6 +136,7 @@ std::vector<std::string> Unidentifiable(ceres::Problem* problem, const std::vect
     names.push_back(e.name);
   }
   const Eigen::MatrixXd Fs = scale.asDiagonal() * F * scale.asDiagonal();
+  const Eigen::MatrixXd Ms = scale.asDiagonal() * info.meat * scale.asDiagonal();
   std::vector<int> alive(static_cast<std::size_t>(n));
   for (int j = 0; j < n; ++j) alive[static_cast<std::size_t>(j)] = j;
   std::vector<std::string> fix;
@@ -128,26 +153,37 @@ std::vector<std::string> Unidentifiable(ceres::Problem* problem, const std::vect
       first = false;
     }
     const double lmax = lam.maxCoeff();
-    // Marginal relative std: sqrt(diag(pinv(G))); eigenvalues at round-off level count as zero.
-    Eigen::VectorXd rel = Eigen::VectorXd::Zero(m);
     bool singular = false;
-    for (int k = 0; k < m; ++k) {
-      if (!(lam[k] > lmax * 1e-13) || !(lam[k] > 0)) {
-        singular = true;
-        continue;
-      }
-      rel += es.eigenvectors().col(k).cwiseAbs2() / lam[k];
+    for (int k = 0; k < m; ++k) singular = singular || !(lam[k] > lmax * 1e-13) || !(lam[k] > 0);
+    // Marginal relative std: the sandwich G^-1 M G^-1 (M: the meat, the score covariance with the
+    // residuals' autocorrelation); eigenvalues of G at round-off level count as zero.
+    Eigen::VectorXd rel = Eigen::VectorXd::Constant(m, INFINITY);
+    Eigen::MatrixXd Ginv = Eigen::MatrixXd::Zero(m, m);
+    if (!singular) {
+      Ginv = es.eigenvectors() * lam.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+      Eigen::MatrixXd Ma(m, m);
+      for (int i = 0; i < m; ++i)
+        for (int j = 0; j < m; ++j) Ma(i, j) = Ms(alive[static_cast<std::size_t>(i)], alive[static_cast<std::size_t>(j)]);
+      rel = (Ginv * Ma * Ginv).diagonal().cwiseMax(0.0).cwiseSqrt();
     }
-    rel = rel.cwiseSqrt();
     const double worst = rel.maxCoeff();
     if (!singular && worst <= max_relative_std) break;
-    // The weakest direction and the parameter that dominates it.
-    const Eigen::VectorXd v = es.eigenvectors().col(0);
+    // The weakest direction (of G when singular, else the largest of the sandwich) and the
+    // parameter that dominates it.
+    Eigen::VectorXd v = es.eigenvectors().col(0);
+    double dir_std = INFINITY;
+    if (!singular) {
+      Eigen::MatrixXd Ma(m, m);
+      for (int i = 0; i < m; ++i)
+        for (int j = 0; j < m; ++j) Ma(i, j) = Ms(alive[static_cast<std::size_t>(i)], alive[static_cast<std::size_t>(j)]);
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> cs(Ginv * Ma * Ginv);
+      v = cs.eigenvectors().col(m - 1);
+      dir_std = std::sqrt(std::max(cs.eigenvalues()[m - 1], 0.0));
+    }
     int jmax = 0;
     v.cwiseAbs().maxCoeff(&jmax);
     std::vector<std::string> sub;
     for (int a : alive) sub.push_back(names[static_cast<std::size_t>(a)]);
-    const double dir_std = lam[0] > lmax * 1e-13 && lam[0] > 0 ? 1.0 / std::sqrt(lam[0]) : INFINITY;
     directions->push_back(Direction(v, sub, dir_std));
     fix.push_back(sub[static_cast<std::size_t>(jmax)]);
     alive.erase(alive.begin() + jmax);
@@ -169,10 +205,14 @@ bool ParameterCovariance(ceres::Problem* problem, const double* x, int n, int th
   return cov->allFinite();
 }
 
-Eigen::MatrixXd SandwichCovariance(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks,
-                                   const std::vector<BlockLayout>& layout, double* x, const Eigen::MatrixXd& cov,
-                                   int lags) {
-  const int n = static_cast<int>(cov.rows());
+Information ComputeInformation(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks,
+                               const std::vector<BlockLayout>& layout, double* x, int n, int lags) {
+  Information info;
+  info.fisher = Fisher(problem, x, n);
+  if (lags <= 0) {
+    info.meat = info.fisher;
+    return info;
+  }
   ceres::Problem::EvaluateOptions eo;
   eo.parameter_blocks = {x};
   eo.residual_blocks = blocks;
@@ -182,7 +222,10 @@ Eigen::MatrixXd SandwichCovariance(ceres::Problem* problem, const std::vector<ce
   ceres::CRSMatrix J;
   problem->Evaluate(eo, &cost, &res, nullptr, &J);
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n), S = Eigen::MatrixXd::Zero(n, n);
-  // Score terms g_k = J_k' r_k of one (run, channel) series, by row k.
+  // Score terms g_k of one run by row k, in two series: the wheels, g_k = sum over both wheel
+  // channels of J_kc' r_kc (the channels of one row share the floor disturbance through the
+  // coupled mass matrix, so their cross-covariances count as much as the autocovariances), and
+  // the swing.
   std::map<std::pair<int, int>, std::map<int, Eigen::VectorXd>> series;
   Eigen::VectorXd row(n);
   int offset = 0;
@@ -195,27 +238,42 @@ Eigen::MatrixXd SandwichCovariance(ceres::Problem* problem, const std::vector<ce
           row[J.cols[static_cast<std::size_t>(q)]] = J.values[static_cast<std::size_t>(q)];
         A.selfadjointView<Eigen::Lower>().rankUpdate(row);
         const double r = res[static_cast<std::size_t>(i)];
-        if (r != 0) series[{bl.run, c}][k] = row * r;
+        if (r == 0) continue;
+        auto [it, fresh] = series[{bl.run, c < 2 ? 0 : 1}].try_emplace(k, Eigen::VectorXd::Zero(n));
+        it->second += row * r;
       }
     }
     offset += (bl.b - bl.a) * bl.channels;
   }
   A = A.selfadjointView<Eigen::Lower>();
+  // Kernels. Wheels: flat top (trapezoid), which keeps the autocovariances of the stencils' moving
+  // average (2 s + 1 rows) whole; Bartlett weights shrink them (measured over 50 seeds: sigma /
+  // spread 0.70-0.79 with Bartlett, 0.77-0.99 flat top). A flat top is not positive semi-definite
+  // by construction: its eigenvalues are clipped. Swing: Bartlett. Its residual is the second
+  // difference of the quantization, whose long-run variance is zero, and a flat top then estimates
+  // the score's variance at round-off (measured: sigma 1/300 of the error); Bartlett errs the other
+  // way (sigma / spread 3-7 for the load's first moment and pendulum frequency), the safe side.
+  Eigen::MatrixXd Sw = Eigen::MatrixXd::Zero(n, n);
   for (const auto& kv : series) {
+    const bool wheels = kv.first.second == 0;
+    Eigen::MatrixXd& T = wheels ? Sw : S;
     const auto& g = kv.second;
     for (const auto& [k, gk] : g) {
-      S += gk * gk.transpose();
+      T += gk * gk.transpose();
       for (int l = 1; l <= lags; ++l) {
         const auto it = g.find(k - l);
         if (it == g.end()) continue;
-        const double w = 1.0 - static_cast<double>(l) / (lags + 1);
-        S += w * (gk * it->second.transpose() + it->second * gk.transpose());
+        const double x = static_cast<double>(l) / (lags + 1);
+        const double w = wheels ? std::min(1.0, 2.0 * (1.0 - x)) : 1.0 - x;
+        T += w * (gk * it->second.transpose() + it->second * gk.transpose());
       }
     }
   }
-  const Eigen::MatrixXd H = cov.inverse();
-  const Eigen::MatrixXd P = H - A;
-  return cov * (S + P) * cov;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Sw);
+  S += es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
+  // The priors' share of the information, P = F - A, is exact (no residual autocorrelation).
+  info.meat = S + (info.fisher - A);
+  return info;
 }
 
 namespace {

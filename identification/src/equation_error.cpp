@@ -255,6 +255,42 @@ std::vector<ConditionedRun> ConditionRuns(const std::vector<RunLog>& logs, const
       c.cur_l[j] = sl;
       c.cur_r[j] = sr;
     }
+    if (log.has_desired()) {
+      // Reference wheel motion and the model currents for it (the load swing as measured).
+      for (auto* v : {&c.ref_wl, &c.ref_wr, &c.ref_al, &c.ref_ar, &c.ref_cur_l, &c.ref_cur_r}) v->assign(un, 0.0);
+      std::vector<double> ril(un, 0.0), rir(un, 0.0);
+      for (std::size_t j = 0; j < un; ++j) {
+        const WheelRates<double> w = WheelRatesFromBody(p, log.u1_d_mps[j], log.u6_d_radps[j]);
+        c.ref_wl[j] = w.left_radps;
+        c.ref_wr[j] = w.right_radps;
+      }
+      for (std::size_t j = 1; j + 1 < un; ++j) {
+        Motion<double> m;
+        m.swing_rad = c.zeta[j];
+        m.u = Vec3<double>(log.u1_d_mps[j], log.u6_d_radps[j], c.u7[j]);
+        const Vec3<double> ud((log.u1_d_mps[j + 1] - log.u1_d_mps[j - 1]) / (2 * T),
+                              (log.u6_d_radps[j + 1] - log.u6_d_radps[j - 1]) / (2 * T), c.a7[j]);
+        RobotParams<double> pl = p;
+        pl.load.present = c.load;
+        const InverseResult<double> id = InverseDynamics(pl, m, ud);
+        ril[j] = id.current_left_A;
+        rir[j] = id.current_right_A;
+      }
+      for (int jj = sp; jj + sp < n; ++jj) {
+        const auto j = static_cast<std::size_t>(jj);
+        const auto a = static_cast<std::size_t>(jj - sp), b = static_cast<std::size_t>(jj + sp);
+        c.ref_al[j] = (c.ref_wl[b] - c.ref_wl[a]) / (2 * hs);
+        c.ref_ar[j] = (c.ref_wr[b] - c.ref_wr[a]) / (2 * hs);
+        double sl = 0, sr = 0;
+        for (int m = -sp; m < sp; ++m) {
+          const double w = (sp - std::abs(m + 0.5)) / (sp * sp);
+          sl += w * ril[static_cast<std::size_t>(jj + m)];
+          sr += w * rir[static_cast<std::size_t>(jj + m)];
+        }
+        c.ref_cur_l[j] = sl;
+        c.ref_cur_r[j] = sr;
+      }
+    }
     const double vmin = config.min_contact_speed_mps;
     for (int k = c.first_row; k < c.end_row; ++k) {
       bool moving = true;
@@ -404,20 +440,17 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
   for (const auto& r : runs) noise.push_back(AnalyticNoise(r));
   std::vector<double> x = table.InitialValues();
 
-  // Pass 1: analytic noise levels.
-  Built b1 = BuildProblem(table, runs, noise, config, x.data());
-  if (b1.data_blocks.empty())
-    throw NotIdentifiable("no sample is usable: the robot never moves faster than min_contact_speed_mps and no swing is logged");
-  ceres::Solver::Summary s1 = Solve(b1.problem.get(), config);
-  if (!s1.IsSolutionUsable()) throw NotIdentifiable("the first equation-error pass failed: " + s1.message);
-
-  // Pass 2: AR noise from the pass-1 residuals, whitened problem.
+  // Pass 1 (with an AR noise model only): analytic noise levels, then the AR noise of its residuals.
   IdentifyResult res;
   std::vector<std::string> dropped, directions;
-  ceres::Solver::Summary s2;
-  Built b2;
-  int total_iterations = s1.iterations.empty() ? 0 : static_cast<int>(s1.iterations.size()) - 1;
+  int total_iterations = 0;
   if (config.ar_order > 0) {
+    Built b1 = BuildProblem(table, runs, noise, config, x.data());
+    if (b1.data_blocks.empty())
+      throw NotIdentifiable("no sample is usable: the robot never moves faster than min_contact_speed_mps and no swing is logged");
+    ceres::Solver::Summary s1 = Solve(b1.problem.get(), config);
+    if (!s1.IsSolutionUsable()) throw NotIdentifiable("the first equation-error pass failed: " + s1.message);
+    total_iterations += s1.iterations.empty() ? 0 : static_cast<int>(s1.iterations.size()) - 1;
     for (std::size_t r = 0; r < runs.size(); ++r) {
       const RawResiduals raw = EvaluateRaw(table, x, runs[r]);
       noise[r].channel[0] = FitArNoise(raw.left, config.ar_order, runs[r].sigma_wheel_A[0]);
@@ -425,15 +458,66 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
       noise[r].channel[2] = FitArNoise(raw.swing, config.ar_order, runs[r].sigma_swing_Nm);
     }
   }
+  // The runs as if the robot had followed its reference (where the log has one): what the
+  // reference excites. In closed loop, motion the reference does not ask for (a turn on a straight
+  // line) comes from the controller correcting the floor disturbance; it makes the current and the
+  // residual correlated, so a parameter excited only by it is biased however long the log (measured:
+  // yaw inertia +16 % from straight lines, with a relative std of 8.8 %).
+  std::vector<ConditionedRun> by_reference;
+  bool any_reference = false;
+  for (const ConditionedRun& r : runs) {
+    by_reference.push_back(r);
+    if (!r.has_reference()) continue;
+    any_reference = true;
+    ConditionedRun& c = by_reference.back();
+    c.wl = r.ref_wl;
+    c.wr = r.ref_wr;
+    c.al = r.ref_al;
+    c.ar = r.ref_ar;
+    c.cur_l = r.ref_cur_l;
+    c.cur_r = r.ref_cur_r;
+  }
+  // Solve, then fix what the data cannot determine (by the sandwich's relative std) or what only
+  // the controller's corrections excite, and solve again.
+  ceres::Solver::Summary s2;
+  Built b2;
+  detail::Information info;
   for (int round = 0;; ++round) {
     b2 = BuildProblem(table, runs, noise, config, x.data());
+    if (b2.data_blocks.empty())
+      throw NotIdentifiable("no sample is usable: the robot never moves faster than min_contact_speed_mps and no swing is logged");
     s2 = Solve(b2.problem.get(), config);
     total_iterations += s2.iterations.empty() ? 0 : static_cast<int>(s2.iterations.size()) - 1;
     if (!s2.IsSolutionUsable()) throw NotIdentifiable("the equation-error solve failed: " + s2.message);
     Eigen::VectorXd sv;
+    info = detail::ComputeInformation(b2.problem.get(), b2.data_blocks, b2.layout, x.data(), table.num_estimated(),
+                                      config.hac_lags);
     std::vector<std::string> fix =
-        detail::Unidentifiable(b2.problem.get(), b2.data_blocks, x.data(), table, config.max_relative_std, &directions, &sv);
+        detail::Unidentifiable(info, x.data(), table, config.max_relative_std, &directions, &sv);
     res.singular_values = sv;
+    if (fix.empty() && any_reference) {
+      // The information the reference alone would give (same noise weights) against that of the
+      // logged motion: a parameter the reference leaves undetermined (relative std above
+      // max_relative_std) that the logged motion determines 3 times better is excited only by the
+      // corrections.
+      Built br = BuildProblem(table, by_reference, noise, config, x.data());
+      if (!br.data_blocks.empty()) {
+        const Eigen::MatrixXd Fr =
+            detail::ComputeInformation(br.problem.get(), br.data_blocks, br.layout, x.data(), table.num_estimated(), 0).fisher;
+        const Eigen::VectorXd ref_rel = detail::MarginalRelativeStd(Fr, x.data(), table);
+        const Eigen::VectorXd log_rel = detail::MarginalRelativeStd(info.fisher, x.data(), table);
+        for (int j = 0; j < table.num_estimated(); ++j) {
+          if (!(ref_rel[j] > config.max_relative_std && ref_rel[j] > 3 * log_rel[j])) continue;
+          const auto& e = table.entries()[static_cast<std::size_t>(table.estimated()[static_cast<std::size_t>(j)])];
+          std::ostringstream os;
+          os.precision(2);
+          os << e.name << ": not excited by the logs' references, only by the controller's corrections (relative std "
+             << ref_rel[j] << " from the reference motion against " << log_rel[j] << " from the logged motion)";
+          directions.push_back(os.str());
+          fix.push_back(e.name);
+        }
+      }
+    }
     if (fix.empty()) break;
     // Fix the unidentifiable ones at their starting values and solve again without them.
     std::vector<double> keep;
@@ -458,11 +542,37 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
     if (round > 20) throw NotIdentifiable("identifiability analysis did not settle");
   }
 
+  // A rigid load's central inertia J - F^2 / m_E is positive: with the swing inertia J held and
+  // m_E, F free, an estimate below m_E = F^2 / J is impossible. Put the load's mass on that bound
+  // (F moves little: it is far better determined) and solve again.
+  std::string bound_note;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    int jm = -1;
+    for (int j = 0; j < table.num_estimated(); ++j)
+      if (table.entries()[static_cast<std::size_t>(table.estimated()[static_cast<std::size_t>(j)])].name == "load.mass_kg") jm = j;
+    if (jm < 0) break;
+    const RobotParams<double> p = table.Make<double>(x.data(), true);
+    const double F = LoadFirstMoment(p), J = LoadSwingInertia(p);
+    const double m_min = F * F / J * (1 + 1e-6);
+    if (!(p.load.mass_kg < m_min)) break;
+    std::ostringstream os;
+    os << "load.mass_kg is at its physical bound F^2 / J = " << m_min << " kg (the held swing inertia J = " << J
+       << " kg m^2 allows no lighter load of first moment F = " << F
+       << " kg m); its std is that of the unconstrained fit";
+    bound_note = os.str();
+    x[static_cast<std::size_t>(jm)] = m_min * (1 + 1e-6);
+    b2.problem->SetParameterLowerBound(x.data(), jm, m_min);
+    s2 = Solve(b2.problem.get(), config);
+    if (!s2.IsSolutionUsable()) throw NotIdentifiable("the equation-error solve failed: " + s2.message);
+    info = detail::ComputeInformation(b2.problem.get(), b2.data_blocks, b2.layout, x.data(), table.num_estimated(),
+                                      config.hac_lags);
+  }
+
+  // Covariance: ceres::Covariance (SuiteSparse) for F^-1, then the sandwich F^-1 M F^-1.
   Eigen::MatrixXd cov;
   if (!detail::ParameterCovariance(b2.problem.get(), x.data(), table.num_estimated(), config.solver.threads, &cov))
     throw NotIdentifiable("the covariance is rank deficient at the solution");
-  if (config.hac_lags > 0)
-    cov = detail::SandwichCovariance(b2.problem.get(), b2.data_blocks, b2.layout, x.data(), cov, config.hac_lags);
+  if (config.hac_lags > 0) cov = cov * info.meat * cov;
 
   res.method = Method::kEquationError;
   res.current = config.current;
@@ -473,6 +583,7 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
   res.solver.residuals = b2.residuals;
   res.solver.residual_blocks = static_cast<int>(b2.data_blocks.size());
   detail::AssembleEstimates(table, x, cov, reference, config, dropped, &res);
+  if (!bound_note.empty()) res.warnings.push_back(bound_note);
   for (std::size_t r = 0; r < runs.size(); ++r) {
     RawResiduals raw = EvaluateRaw(table, x, runs[r]);
     res.whitened[0].push_back(WhitenAll(raw.left, noise[r].channel[0]));

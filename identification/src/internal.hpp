@@ -18,14 +18,6 @@ std::string LinearSolverName(ceres::LinearSolverType t);
 // Bounds from the parameter domains and the priors as one NormalPrior block.
 void AddBoundsAndPriors(const ParamTable& table, double* x, ceres::Problem* problem);
 
-// Identifiability of the estimated parameters from the Jacobian of `blocks` at x (columns of the
-// parameter block only): relative (column-scaled) singular values, and, while some parameter's
-// relative std exceeds max_relative_std, the weakest direction in named parameters and the
-// parameter that dominates it (to be fixed). Returns the names to fix; fills directions, sv.
-std::vector<std::string> Unidentifiable(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks,
-                                        double* x, const ParamTable& table, double max_relative_std,
-                                        std::vector<std::string>* directions, Eigen::VectorXd* singular_values);
-
 // Covariance of the parameter block x (ceres::Covariance, SPARSE_QR with SuiteSparse). False if
 // the covariance is rank deficient.
 bool ParameterCovariance(ceres::Problem* problem, const double* x, int n, int threads, Eigen::MatrixXd* cov);
@@ -40,13 +32,31 @@ void AssembleEstimates(const ParamTable& table, const std::vector<double>& x, co
 struct BlockLayout {
   int run, a, b, channels;
 };
-// Heteroscedasticity-and-autocorrelation-consistent (Newey-West, Bartlett weights over `lags`
-// rows) covariance of the parameter block x: H^-1 (S + P) H^-1, with H = cov^-1 the information
-// of the whole problem, A = J'J of the data blocks, P = H - A the priors' share, and
-// S = sum over runs and channels of the lag-weighted products of the score terms J_k' r_k.
-Eigen::MatrixXd SandwichCovariance(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks,
-                                   const std::vector<BlockLayout>& layout, double* x, const Eigen::MatrixXd& cov,
-                                   int lags);
+
+// What the Jacobian at the solution says about the parameter block x: the Fisher information
+// F = J'J of every residual block (data and priors, with the loss applied), and the "meat" of the
+// sandwich covariance F^-1 M F^-1, M = S + (F - A): A = J'J of the data blocks, and S the
+// heteroscedasticity-and-autocorrelation-consistent covariance of the score: per run, the score
+// terms g_k = sum over the channels of J_kc' r_kc of row k, and their products over `lags` rows
+// with flat-top (trapezoid) weights, clipped to positive semi-definite. lags = 0: M = F.
+struct Information {
+  Eigen::MatrixXd fisher, meat;
+};
+Information ComputeInformation(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks,
+                               const std::vector<BlockLayout>& layout, double* x, int n, int lags);
+
+// Marginal relative std sqrt(diag(F^-1)) / |x| of the estimated parameters (infinite along
+// directions F does not determine).
+Eigen::VectorXd MarginalRelativeStd(const Eigen::MatrixXd& fisher, const double* x, const ParamTable& table);
+
+// Identifiability of the estimated parameters from the information at x: relative
+// (column-scaled) singular values of J, and, while the information is singular or some
+// parameter's relative std (of the sandwich) exceeds max_relative_std, the weakest direction in
+// named parameters and the parameter that dominates it (to be fixed). Returns the names to fix;
+// fills directions, singular_values.
+std::vector<std::string> Unidentifiable(const Information& info, const double* x, const ParamTable& table,
+                                        double max_relative_std, std::vector<std::string>* directions,
+                                        Eigen::VectorXd* singular_values);
 
 void FillSolverReport(const ceres::Solver::Summary& s, const std::string& method, IdentifyResult* r);
 

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "wmrid/control/controllers.hpp"
+#include "wmrid/control/reference.hpp"
 #include "wmrid/control/runner.hpp"
 #include "wmrid/control/trajectory.hpp"
 #include "wmrid/datasets/params_io.hpp"
@@ -65,6 +67,8 @@ inline RunLog MakePresetRun(const std::string& preset, const RobotConfig& truth,
   o.trajectory = preset;
   o.plant = plant_options;
   o.synthetic_note = "tests/identification: test FF+PD on truth.yaml";
+  const DesiredColumns desired = MakeDesiredColumns(Reference(traj), T, o.samples);
+  o.desired = &desired;
   RunLog log = RunClosedLoop(plant, ctrl, o).log;
   log.path = preset + "#" + std::to_string(seed);
   return log;

@@ -36,14 +36,38 @@
 // neither that bias nor the errors-in-variables one. acceleration_form: false selects the current
 // form (same stencils) for comparison.
 //
-// Noise (so that the covariance means something): a first pass weights the residuals by the
-// noise propagated from the encoder quantization through the second difference (and the read-back
-// noise when it is used). The equation error then also carries the floor-disturbance torque, a
-// slow coloured process the first pass does not know, so the residuals of that pass are fitted,
-// per run and channel, by an AR(p) model (Yule-Walker, Levinson-Durbin), and the second pass
-// minimises the whitened innovations (generalised least squares; the first samples of every
-// contiguous stretch use the lower-order predictors, which is the exact AR likelihood).
-// Covariance = (J'J)^-1 of the whitened problem through ceres::Covariance (SPARSE_QR, SuiteSparse).
+// Closed loop: the current inside the stencil's window reacts to the disturbance of the same
+// window (the controller corrects within a period), so current and residual are correlated and the
+// fit leans towards larger inertias; measured over 50 seeds of the test runs (FF + PD with stiff
+// gains): yaw inertia +1.9 % (half its spread), effective mass +0.05 %. It falls with the span
+// (s = 1: +0.5 % without whitening, against +3 % at s = 3) while the noise grows; s = 3 is the
+// default.
+//
+// Noise and covariance (so that the sigma mean something). A first pass weights the residuals by
+// the noise propagated from the encoder quantization through the second difference (and the
+// read-back noise when it is used). The residuals also carry the floor disturbance, a coloured
+// process the first pass does not know, so the residuals of that pass are fitted, per run and
+// channel, by an AR(p) model (Yule-Walker, Levinson-Durbin), and the second pass minimises the
+// whitened innovations (the first samples of every contiguous stretch use the lower-order
+// predictors). A low-order AR cannot whiten the stencils' moving average (2 s + 1 rows), and the
+// channels of a row are correlated (one disturbance moves both wheels through the coupled mass
+// matrix), so (J'J)^-1 is too small (measured: sigma / spread 0.55-0.61). The covariance is the
+// sandwich
+//   F^-1 M F^-1,  F = J'J (ceres::Covariance, SPARSE_QR, SuiteSparse),
+// M = the covariance of the score (detail::ComputeInformation): per run the wheel score terms
+// g_k = sum over both wheels of J_kc' r_kc of row k and their lagged products up to hac_lags rows
+// with flat-top weights, plus the swing's with Bartlett weights. Measured over 50 seeds: sigma /
+// spread 0.79-0.88 for the wheel-driven parameters, 3.6-5.1 (conservative) for the swing's. The
+// identifiability decisions use the same sandwich. ar_order 0 (no whitening) gives sigma / spread
+// 0.84-1.09 but moves the shipped runs' yaw inertia to +14 %: the weighting changes how much the
+// closed-loop correlation above weighs, so the default keeps AR(2).
+//
+// Identifiability also asks what the logs' references excite (where the logs have them): the
+// information of the same problem with the reference's motion and the currents the model needs
+// for it. A parameter that the reference leaves undetermined (relative std above
+// max_relative_std) while the logged motion determines it 3 times better is excited only by the
+// controller's corrections of the disturbance, and is reported not identifiable (measured:
+// straight lines under PD give the yaw inertia +16 % with a relative std of 8.8 %).
 #pragma once
 
 #include <Eigen/Core>
@@ -89,8 +113,8 @@ struct IdentifyConfig {
   CurrentSource current = CurrentSource::kDac;
   std::string robust_loss = "none";        // none | huber | cauchy (on whitened residuals)
   double robust_scale = 3.0;
-  int ar_order = 2;                        // 0: white, analytic noise levels only
-  int hac_lags = 10;                       // Newey-West lags of the sandwich covariance (0: (J'J)^-1)
+  int ar_order = 2;                        // AR whitening pass (0: analytic noise levels only)
+  int hac_lags = 12;                       // rows of the sandwich covariance's flat-top kernel (0: (J'J)^-1)
   double min_contact_speed_mps = 0.01;
   double max_relative_std = 0.10;          // above: "not identifiable from these data"
   double weak_relative_std = 0.03;         // above: identified, but "weakly excited"
@@ -122,6 +146,12 @@ struct ConditionedRun {
   double sigma_swing_Nm = 0;                 // analytic noise of one swing residual
   int first_row = 2, end_row = 0;            // residual rows k in [first_row, end_row)
   int used_wheel = 0, used_swing = 0;
+  // The motion the log's reference asks for (DESIGN.md §4 columns s_d .. u6_d), with the currents
+  // the --params model needs for it: wheel rates, accelerations (same stencil) and hat-averaged
+  // currents as above. Empty without reference columns. Used only to tell what the reference
+  // excites from what only the controller's corrections do (see EstimateEquationError).
+  std::vector<double> ref_wl, ref_wr, ref_al, ref_ar, ref_cur_l, ref_cur_r;
+  bool has_reference() const { return !ref_wl.empty(); }
   std::size_t size() const { return wl.size(); }
 };
 
