@@ -43,6 +43,7 @@ if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
 if(WMRID_FUZZ)
+  enable_testing()  # the fuzz targets' short runs are CTest tests, also with -DBUILD_TESTING=OFF
   add_subdirectory(fuzz)
 endif()
 if(WMRID_BUILD_BENCH)

@@ -12,6 +12,7 @@
 #include "wmrid/datasets/params_io.hpp"
 #include "wmrid/datasets/run_log.hpp"
 #include "wmrid/identification/identify.hpp"
+#include "wmrid/identification/output_error.hpp"
 #include "wmrid/report/plot.hpp"
 
 namespace wmrid::app {
@@ -179,6 +180,40 @@ plot::Figure ResidualFigure(const RunData& d, const id::ConditionedRun& c, const
   return f;
 }
 
+// Output error: the angle residuals of the shooting segments (simulated - measured) and their
+// innovations (the residuals whitened by the segment's covariance, unit variance when the noise
+// model holds).
+plot::Figure ShootingFigure(const RunData& d, const id::RawResiduals& raw, const std::vector<double>* innov[3]) {
+  plot::Figure f;
+  f.title = "output error (multiple shooting): " + d.name;
+  const auto t = Times(raw.left.size(), d.log.control_period_s);
+  auto series = [&t](std::string label, const std::vector<double>& v, double scale) {
+    plot::Series s;
+    s.label = std::move(label);
+    for (std::size_t k = 0; k < v.size(); ++k)
+      if (std::isfinite(v[k])) s.x.push_back(t[k]), s.y.push_back(scale * v[k]);
+    return s;
+  };
+  plot::Axes angles;
+  angles.ylabel = "angle residual (mrad)";
+  angles.zero_line = true;
+  angles.series = {series("left wheel", raw.left, 1e3), series("right wheel", raw.right, 1e3)};
+  const bool swing = std::any_of(raw.swing.begin(), raw.swing.end(), [](double v) { return std::isfinite(v); });
+  if (swing) angles.series.push_back(series("swing", raw.swing, 1e3));
+  plot::Axes white;
+  white.ylabel = "innovation (whitened)";
+  white.xlabel = "time (s)";
+  white.zero_line = true;
+  white.series = {series("left wheel", *innov[id::kFitWheelLeft], 1), series("right wheel", *innov[id::kFitWheelRight], 1)};
+  if (swing) white.series.push_back(series("swing", *innov[id::kFitSwing], 1));
+  bool empty = true;
+  for (const auto& s : angles.series) empty = empty && s.x.empty();
+  if (empty) angles.notes.push_back("no shooting segment in this run (never moving, no swing)");
+  f.panels = {std::move(angles), std::move(white)};
+  f.height_ratios = {1, 1};
+  return f;
+}
+
 plot::Figure SimulationFigure(const RunData& d) {
   plot::Figure f;
   f.title = "simulation under the logged DAC input: " + d.name + (d.used ? "" : " (held out)");
@@ -207,9 +242,12 @@ plot::Figure SimulationFigure(const RunData& d) {
   return f;
 }
 
+int FiniteCount(const std::vector<double>& v) {
+  return static_cast<int>(std::count_if(v.begin(), v.end(), [](double x) { return std::isfinite(x); }));
+}
+
 void RunIdentify(const IdentifyArgs& a) {
-  if (a.method != "equation-error")
-    throw BadArgument("--method " + a.method + ": only equation-error is implemented in this build");
+  const bool output_error = a.method == "output-error";
   RobotConfig reference = ReadParams(a.params);
   ApplyParamOverlay(a.calibration, reference);
   id::IdentifyConfig cfg = a.config.empty() ? id::DefaultConfig() : id::ReadIdentifyConfig(a.config);
@@ -220,6 +258,11 @@ void RunIdentify(const IdentifyArgs& a) {
   } catch (const std::invalid_argument& e) {
     throw InputError(a.config.empty() ? "default config" : a.config, 0, 0, "parameters", e.what());
   }
+  // The output error weights whole shooting segments by their covariance: a robust loss (which
+  // Ceres applies per residual block) has no meaning there.
+  if (output_error && cfg.robust_loss != "none")
+    throw InputError(a.config.empty() ? "default config" : a.config, 0, 0, "robust_loss.type",
+                     "'" + cfg.robust_loss + "' applies to the equation error only; --method output-error needs none");
 
   // Outputs must be writable before any work is done (and nothing is written on error).
   {
@@ -258,9 +301,16 @@ void RunIdentify(const IdentifyArgs& a) {
   const auto conditioned = id::ConditionRuns(used_logs, reference, cfg);
   (void)id::ConditionRuns(held_logs, reference, cfg);  // the same checks (robot, period, length) on held-out runs
 
-  id::IdentifyResult res;
+  // The output error starts from the equation-error estimate (its not-identifiable parameters stay
+  // fixed) and refines it; `start` is reported next to it.
+  id::IdentifyResult start, res;
   try {
-    res = id::EstimateEquationError(conditioned, reference, cfg);
+    start = id::EstimateEquationError(conditioned, reference, cfg);
+    if (output_error) {
+      res = id::EstimateOutputError(used_logs, reference, cfg, &start);
+    } else {
+      res = start;
+    }
   } catch (const id::NotIdentifiable& e) {
     throw NoResult(std::string("not identifiable: ") + e.what());
   }
@@ -283,11 +333,44 @@ void RunIdentify(const IdentifyArgs& a) {
 
   // JSON (DESIGN.md §7).
   Json j = Json::Object();
-  j["method"] = "equation-error";
+  j["method"] = a.method;
   j["current"] = cfg.current == id::CurrentSource::kDac ? "dac" : "readback";
   j["out"] = a.out;
   for (const auto& e : res.parameters) j["parameters"][e.name] = EstimateJson(e);
   for (const auto& e : res.base) j["base"][e.name] = EstimateJson(e);
+  // Output error: the equation-error start and, per estimated name, the difference of the methods
+  // in their combined sigma (issue 5: both methods agree within their sigma).
+  std::vector<std::string> agreement_lines;
+  if (output_error) {
+    Json st = Json::Object();
+    st["method"] = "equation-error";
+    for (const auto& e : start.parameters) st["parameters"][e.name] = EstimateJson(e);
+    for (const auto& e : start.base) st["base"][e.name] = EstimateJson(e);
+    j["start"] = st;
+    Json ag = Json::Object();
+    std::set<std::string> seen;  // a name can be both a table entry and a base combination
+    for (const auto* list : {&res.parameters, &res.base})
+      for (const auto& e : *list) {
+        if (!e.estimated || !seen.insert(e.name).second) continue;
+        const id::Estimate* q = nullptr;
+        for (const auto* sl : {&start.parameters, &start.base})
+          for (const auto& s2 : *sl)
+            if (s2.name == e.name && s2.estimated) q = &s2;
+        if (!q) continue;
+        const double diff = e.value - q->value, comb = std::hypot(e.std, q->std);
+        Json g = Json::Object();
+        g["difference"] = diff;
+        g["combined_std"] = comb;
+        g["within_combined_std"] = std::abs(diff) <= comb;
+        ag[e.name] = g;
+        std::ostringstream os;
+        os << "  " << std::left << std::setw(36) << e.name << " equation error " << std::setw(26)
+           << (Num(q->value) + " ± " + Num(q->std, 3)) << " output - equation " << Num(diff / comb, 3) << " σ"
+           << (std::abs(diff) <= comb ? "" : "  (outside the combined σ)") << "\n";
+        agreement_lines.push_back(os.str());
+      }
+    j["agreement"] = ag;
+  }
   std::vector<std::string> not_identifiable;  // a name can be both a table entry and a base combination
   for (const auto& n : res.not_identifiable)
     if (std::find(not_identifiable.begin(), not_identifiable.end(), n) == not_identifiable.end()) not_identifiable.push_back(n);
@@ -316,9 +399,11 @@ void RunIdentify(const IdentifyArgs& a) {
     f["used"] = d.used;
     f["samples"] = d.log.size();
     if (d.used) {
-      const auto& c = conditioned[static_cast<std::size_t>(d.index)];
-      f["wheel_rows"] = c.used_wheel;
-      f["swing_rows"] = c.used_swing;
+      const auto i = static_cast<std::size_t>(d.index);
+      const auto& c = conditioned[i];
+      // Rows the estimate uses: equation-error residual rows, or rows the shooting segments measure.
+      f["wheel_rows"] = output_error ? FiniteCount(res.residuals[i].left) : c.used_wheel;
+      f["swing_rows"] = output_error ? FiniteCount(res.residuals[i].swing) : c.used_swing;
     }
     for (int ch = 0; ch < 3; ++ch) {
       if (ch == id::kFitSwing && d.identified.channel[ch].empty()) continue;
@@ -364,7 +449,9 @@ void RunIdentify(const IdentifyArgs& a) {
 
   // Text report.
   std::ostringstream tx;
-  tx << "wmrid identify: equation error over " << used_logs.size() << " run(s)";
+  tx << "wmrid identify: "
+     << (output_error ? "output error (multiple shooting, started from the equation-error estimate)" : "equation error")
+     << " over " << used_logs.size() << " run(s)";
   if (!held_logs.empty()) tx << ", " << held_logs.size() << " held out";
   tx << "\n  parameters: " << a.params << " + calibration " << a.calibration << "\n  config: "
      << (a.config.empty() ? "built-in default (datasets/concic3/identify.yaml)" : a.config)
@@ -377,6 +464,10 @@ void RunIdentify(const IdentifyArgs& a) {
   for (const auto& n : not_identifiable) tx << "  not identifiable from these runs: " << n << "\n";
   for (const auto& d : res.directions) tx << "  weak direction: " << d << "\n";
   for (const auto& w : res.warnings) tx << "  warning: " << w << "\n";
+  if (output_error) {
+    tx << "\nagreement with the equation-error start (difference in the combined σ of both methods):\n";
+    for (const auto& l : agreement_lines) tx << l;
+  }
   if (res.correlation.rows() > 0) {
     tx << "\ncorrelation matrix:\n";
     for (int r = 0; r < res.correlation.rows(); ++r) {
@@ -417,9 +508,14 @@ void RunIdentify(const IdentifyArgs& a) {
   if (!a.report.empty()) {
     for (const auto& d : runs) {
       if (d.used) {
-        const auto& c = conditioned[static_cast<std::size_t>(d.index)];
-        figures.emplace_back(d.name + "_equation_error.png",
-                             ResidualFigure(d, c, res.residuals[static_cast<std::size_t>(d.index)], cfg.acceleration_form));
+        const auto i = static_cast<std::size_t>(d.index);
+        if (output_error) {
+          const std::vector<double>* innov[3] = {&res.whitened[0][i], &res.whitened[1][i], &res.whitened[2][i]};
+          figures.emplace_back(d.name + "_output_error.png", ShootingFigure(d, res.residuals[i], innov));
+        } else {
+          figures.emplace_back(d.name + "_equation_error.png",
+                               ResidualFigure(d, conditioned[i], res.residuals[i], cfg.acceleration_form));
+        }
       }
       figures.emplace_back(d.name + "_simulation.png", SimulationFigure(d));
     }
@@ -459,7 +555,9 @@ void AddIdentifyCommand(CLI::App& app) {
   sub->add_option("--log", args->logs, "run log to fit (repeatable)");
   sub->add_option("--log-dir", args->log_dir, "fit every *.csv run log in this folder (sorted by name)");
   sub->add_option("--hold-out", args->hold_out, "run log used for validation only (repeatable)");
-  sub->add_option("--method", args->method, "estimator")->check(CLI::IsMember({"equation-error"}));
+  sub->add_option("--method", args->method,
+                  "estimator: equation-error, or output-error (multiple shooting, started from the equation error)")
+      ->check(CLI::IsMember({"equation-error", "output-error"}));
   sub->add_option("--config", args->config, "identification config (YAML/JSON; default datasets/concic3/identify.yaml)");
   sub->add_option("--current", args->current, "current input: dac (calibrated line) or readback; overrides the config")
       ->check(CLI::IsMember({"dac", "readback"}));

@@ -1,11 +1,17 @@
-// Speed and honesty of the equation-error identification (issue 5).
+// Speed and honesty of the equation-error and output-error identification (issue 5).
 //   ./build/bench/wmrid_bench_identification --calibration cal.yaml --benchmark_repetitions=5
 //       (add --benchmark_report_aggregates_only=true for medians only)
 //     BM_EquationErrorShipped: one joint fit over every datasets/concic3/runs/*.csv (target <= 100 ms)
 //     BM_EquationErrorLong/<seconds>: a synthetic open-loop log at 100 Hz, 6 .. 60 min (target: 1 h
 //       <= 5 s, <= 1 GB resident; the max RSS is reported as a counter)
-//   ./build/bench/wmrid_bench_identification --seeds 50
-//     (optionally --config C) seed spread: reported sigma against the spread of the estimates, 95 % coverage of the truth.
+//     BM_OutputErrorShipped/<solver>: the output error over the same runs from the equation-error
+//       estimate (made once, outside the timing; target <= 5 s), with each linear solver:
+//       0 SPARSE_SCHUR (the default), 1 SPARSE_NORMAL_CHOLESKY, 2 DENSE_SCHUR, 3 DENSE_QR; counters:
+//       Ceres' total and linear-solver seconds summed over the solves, iterations, final cost
+//       (equal for all four: the same problem).
+//   ./build/bench/wmrid_bench_identification --seeds 50 [--method output-error]
+//     (optionally --config C) seed spread: reported sigma against the spread of the estimates, 95 % coverage of the truth;
+//     with output-error also the equation error's and the two methods' agreement within their combined sigma.
 // cal.yaml: `wmrid calibrate all --dir datasets/concic3/calibration --out cal.yaml`.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
@@ -15,6 +21,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -22,10 +30,11 @@
 #include "wmrid/control/runner.hpp"
 #include "wmrid/datasets/params_io.hpp"
 #include "wmrid/identification/identify.hpp"
+#include "wmrid/identification/output_error.hpp"
 
 namespace {
 
-std::string g_calibration, g_config;
+std::string g_calibration, g_config, g_method = "equation-error";
 
 double MaxRssMiB() {
   rusage u{};
@@ -33,19 +42,32 @@ double MaxRssMiB() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;
 }
 
+struct Shipped {
+  wmrid::RobotConfig ref;
+  std::vector<wmrid::RunLog> logs;
+};
+const Shipped& ShippedRuns() {
+  static const Shipped s = [] {
+    Shipped out;
+    out.ref = wmrid::ReadParams("datasets/concic3/nominal.yaml");
+    wmrid::ApplyParamOverlay(g_calibration, out.ref);
+    std::vector<std::string> paths;
+    for (const auto& e : std::filesystem::directory_iterator("datasets/concic3/runs"))
+      if (e.path().extension() == ".csv") paths.push_back(e.path().string());
+    std::sort(paths.begin(), paths.end());
+    for (const auto& p : paths) out.logs.push_back(wmrid::ReadRunLog(p));
+    return out;
+  }();
+  return s;
+}
+
 void BM_EquationErrorShipped(benchmark::State& state) {
   if (g_calibration.empty()) {
     state.SkipWithError("--calibration cal.yaml is needed for the shipped runs");
     return;
   }
-  wmrid::RobotConfig ref = wmrid::ReadParams("datasets/concic3/nominal.yaml");
-  wmrid::ApplyParamOverlay(g_calibration, ref);
-  std::vector<std::string> paths;
-  for (const auto& e : std::filesystem::directory_iterator("datasets/concic3/runs"))
-    if (e.path().extension() == ".csv") paths.push_back(e.path().string());
-  std::sort(paths.begin(), paths.end());
-  std::vector<wmrid::RunLog> logs;
-  for (const auto& p : paths) logs.push_back(wmrid::ReadRunLog(p));
+  const auto& ref = ShippedRuns().ref;
+  const auto& logs = ShippedRuns().logs;
   const wmrid::id::IdentifyConfig cfg = wmrid::id::DefaultConfig();
   for (auto _ : state) {
     const auto runs = wmrid::id::ConditionRuns(logs, ref, cfg);
@@ -54,6 +76,43 @@ void BM_EquationErrorShipped(benchmark::State& state) {
   state.counters["runs"] = static_cast<double>(logs.size());
 }
 BENCHMARK(BM_EquationErrorShipped)->Unit(benchmark::kMillisecond);
+
+// A "<label> <seconds> s" figure from the output error's summary warning (Ceres' timings).
+double WarningSeconds(const wmrid::id::IdentifyResult& r, const std::string& label) {
+  for (const auto& w : r.warnings) {
+    const auto at = w.find(label + " ");
+    if (w.rfind("output-error:", 0) == 0 && at != std::string::npos) return std::atof(w.c_str() + at + label.size() + 1);
+  }
+  return NAN;
+}
+
+void BM_OutputErrorShipped(benchmark::State& state) {
+  if (g_calibration.empty()) {
+    state.SkipWithError("--calibration cal.yaml is needed for the shipped runs");
+    return;
+  }
+  static const char* const kSolvers[4] = {"sparse_schur", "sparse_normal_cholesky", "dense_schur", "dense_qr"};
+  const auto& ref = ShippedRuns().ref;
+  const auto& logs = ShippedRuns().logs;
+  wmrid::id::IdentifyConfig cfg = wmrid::id::DefaultConfig();
+  static const wmrid::id::IdentifyResult start = wmrid::id::EstimateEquationError(wmrid::id::ConditionRuns(logs, ref, cfg), ref, cfg);
+  cfg.output_error.linear_solver = kSolvers[state.range(0)];
+  wmrid::id::IdentifyResult r;
+  double ceres_s = 0, linear_s = 0;
+  for (auto _ : state) {
+    r = wmrid::id::EstimateOutputError(logs, ref, cfg, &start);
+    ceres_s += r.solver.time_s;
+    linear_s += WarningSeconds(r, "(linear solver");
+  }
+  state.SetLabel(kSolvers[state.range(0)]);
+  const double n = static_cast<double>(state.iterations());
+  state.counters["ceres_s"] = ceres_s / n;
+  state.counters["linear_solver_s"] = linear_s / n;
+  state.counters["iterations"] = r.solver.iterations;
+  state.counters["final_cost"] = r.solver.final_cost;
+  state.counters["segments"] = r.solver.residual_blocks;
+}
+BENCHMARK(BM_OutputErrorShipped)->DenseRange(0, 3)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 // One hour at 100 Hz on the truth plant (no load): two sums of sines on the DAC, so that forward
 // motion and yaw are both excited; made once, shorter lengths are its first rows.
@@ -111,10 +170,88 @@ void BM_EquationErrorLong(benchmark::State& state) {
 }
 BENCHMARK(BM_EquationErrorLong)->Arg(360)->Arg(900)->Arg(1800)->Arg(3600)->Unit(benchmark::kMillisecond)->Iterations(1);
 
+// Both methods on the seeds of SeedSpread (the output error from each seed's equation-error
+// estimate): per estimated parameter the bias, spread, reported sigma and coverage of each, and how
+// often they agree within their combined sigma.
+int OutputErrorSpreadMain(int seeds, const wmrid::id::IdentifyConfig& cfg) {
+  using wmrid::id::Estimate;
+  const wmrid::RobotConfig truth = wmrid::test::Truth(), nominal = wmrid::test::Nominal();
+  struct Row {
+    double truth = NAN;
+    std::vector<double> ee, ee_std, oe, oe_std;
+  };
+  std::vector<std::string> order;
+  std::map<std::string, Row> rows;
+  for (int s = 0; s < seeds; ++s) {
+    const std::uint64_t seed = 1000 + 10 * static_cast<std::uint64_t>(s);
+    auto logs = wmrid::test::JointRuns(truth, nominal, seed);
+    logs.back() = wmrid::test::MakeSwingRelease(truth, seed + 4, 0.1 * (1 + 0.05 * std::sin(static_cast<double>(seed))));
+    wmrid::id::IdentifyResult ee, oe;
+    try {
+      ee = wmrid::id::EstimateEquationError(wmrid::id::ConditionRuns(logs, nominal, cfg), nominal, cfg);
+      oe = wmrid::id::EstimateOutputError(logs, nominal, cfg, &ee);
+    } catch (const wmrid::id::NotIdentifiable& e) {
+      std::printf("failed: seed %llu: %s\n", static_cast<unsigned long long>(seed), e.what());
+      continue;
+    }
+    std::set<std::string> seen;
+    for (const auto* list : {&oe.parameters, &oe.base})
+      for (const Estimate& y : *list) {
+        if (!y.estimated || !seen.insert(y.name).second) continue;
+        const Estimate* x = nullptr;
+        for (const auto* l2 : {&ee.parameters, &ee.base})
+          for (const Estimate& e : *l2)
+            if (e.name == y.name && e.estimated) x = &e;
+        if (!x) continue;
+        auto [it, fresh] = rows.try_emplace(y.name);
+        if (fresh) {
+          order.push_back(y.name);
+          it->second.truth = wmrid::test::TruthValue(truth, y.name);
+        }
+        it->second.ee.push_back(x->value);
+        it->second.ee_std.push_back(x->std);
+        it->second.oe.push_back(y.value);
+        it->second.oe_std.push_back(y.std);
+      }
+  }
+  auto stats = [](const std::vector<double>& v, const std::vector<double>& sd, double t, double* bias, double* spread,
+                  double* rms, double* cover) {
+    const double n = static_cast<double>(v.size());
+    double m = 0, ss = 0, s2 = 0, c = 0;
+    for (double x : v) m += x / n;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      ss += (v[i] - m) * (v[i] - m);
+      s2 += sd[i] * sd[i];
+      c += std::abs(v[i] - t) <= 1.96 * sd[i];
+    }
+    *bias = 100 * (m / t - 1);
+    *spread = 100 * std::sqrt(ss / (n - 1)) / std::abs(t);
+    *rms = 100 * std::sqrt(s2 / n) / std::abs(t);
+    *cover = 100 * c / n;
+  };
+  std::printf("seed spread over %d seeds (joint runs of tests/identification/runs.hpp), equation error | output error; "
+              "%% of the truth\n", seeds);
+  std::printf("%-36s %4s | %8s %7s %7s %5s %5s | %8s %7s %7s %5s %5s | %6s\n", "parameter", "n", "bias", "spread", "sigma",
+              "ratio", "cov", "bias", "spread", "sigma", "ratio", "cov", "agree");
+  for (const auto& name : order) {
+    const Row& r = rows[name];
+    if (r.oe.size() < 2) continue;
+    double b1, s1, q1, c1, b2, s2, q2, c2;
+    stats(r.ee, r.ee_std, r.truth, &b1, &s1, &q1, &c1);
+    stats(r.oe, r.oe_std, r.truth, &b2, &s2, &q2, &c2);
+    int agree = 0;
+    for (std::size_t i = 0; i < r.oe.size(); ++i) agree += std::abs(r.ee[i] - r.oe[i]) <= std::hypot(r.ee_std[i], r.oe_std[i]);
+    std::printf("%-36s %4zu | %+8.3f %7.3f %7.3f %5.2f %4.0f%% | %+8.3f %7.3f %7.3f %5.2f %4.0f%% | %5.0f%%\n", name.c_str(),
+                r.oe.size(), b1, s1, q1, q1 / s1, c1, b2, s2, q2, q2 / s2, c2, 100.0 * agree / static_cast<double>(r.oe.size()));
+  }
+  return 0;
+}
+
 int SeedSpreadMain(int seeds) {
   std::vector<std::string> failures;
   const wmrid::id::IdentifyConfig cfg =
       g_config.empty() ? wmrid::id::DefaultConfig() : wmrid::id::ReadIdentifyConfig(g_config);
+  if (g_method == "output-error") return OutputErrorSpreadMain(seeds, cfg);
   const auto rows = wmrid::test::SeedSpread(1000, seeds, cfg, &failures);
   for (const auto& f : failures) std::printf("failed: %s\n", f.c_str());
   std::printf("seed spread over %d seeds (joint runs of tests/identification/runs.hpp, default config)\n", seeds);
@@ -135,6 +272,7 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--seeds") == 0 && i + 1 < argc) seeds = std::atoi(argv[++i]);
     else if (std::strcmp(argv[i], "--calibration") == 0 && i + 1 < argc) g_calibration = argv[++i];
     else if (std::strcmp(argv[i], "--config") == 0 && i + 1 < argc) g_config = argv[++i];
+    else if (std::strcmp(argv[i], "--method") == 0 && i + 1 < argc) g_method = argv[++i];
     else rest.push_back(argv[i]);
   }
   if (seeds > 0) return SeedSpreadMain(seeds);

@@ -1,5 +1,7 @@
-# libFuzzer targets for every reader (issue 7). Built only with WMRID_FUZZ=ON and clang:
-#   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++-14 -DWMRID_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
+# libFuzzer targets for every reader (issue 7). Built only with WMRID_FUZZ=ON and clang; `make
+# fuzz-smoke` (part of `make test`) does the first two steps and runs `ctest -L fuzz`:
+#   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++-14 -DWMRID_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+#         -DWMRID_BUILD_BENCH=OFF -DBUILD_TESTING=OFF
 #   cmake --build build-fuzz --target wmrid_fuzz_all
 #   build-fuzz/fuzz/fuzz_csv -max_total_time=300 -timeout=10 -rss_limit_mb=2048 fuzz/corpus/csv
 # The per-target "one input" functions live in fuzz_inputs.cpp (library wmrid_fuzz_inputs), which
@@ -19,7 +21,8 @@ endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/inputs.cmake)
 # Every compiled layer gets the instrumentation; anything that links one (tests, the CLI) links the
 # runtimes. Layers not built yet (or header-only) are skipped, so a new one is picked up by name.
-foreach(layer wmrid_datasets wmrid_control wmrid_calibration wmrid_identification wmrid_fuzz_inputs)
+foreach(layer wmrid_datasets wmrid_control wmrid_calibration wmrid_identification_config wmrid_identification
+              wmrid_fuzz_inputs)
   if(TARGET ${layer})
     get_target_property(type ${layer} TYPE)
     if(NOT type STREQUAL "INTERFACE_LIBRARY")
@@ -59,3 +62,4 @@ wmrid_fuzz_target(trajectory_json)
 wmrid_fuzz_target(preset)
 wmrid_fuzz_target(amplifier)
 wmrid_fuzz_target(noload)
+wmrid_fuzz_target(identify_config)

@@ -17,6 +17,7 @@
 #include "wmrid/datasets/error.hpp"
 #include "wmrid/datasets/params_io.hpp"
 #include "wmrid/datasets/run_log.hpp"
+#include "wmrid/identification/identify.hpp"
 
 namespace wmrid::fuzz {
 namespace {
@@ -203,6 +204,43 @@ void OneNoload(std::string_view bytes) {
   calibration::MotorSetSide(d);
 }
 
+// ---- identification configs (file only) ----
+
+// An accepted config names known parameters once each, gives every prior its mean and a positive
+// std, and holds finite numbers only: the estimators take it as it is.
+void CheckIdentifyConfig(const id::IdentifyConfig& c) {
+  if (c.parameters.empty()) throw Violation("an accepted config lists no parameter");
+  for (std::size_t i = 0; i < c.parameters.size(); ++i) {
+    const id::ParamSpec& s = c.parameters[i];
+    if (!id::IsKnownName(s.name)) throw Violation("an accepted config names the unknown parameter '" + s.name + "'");
+    for (std::size_t j = 0; j < i; ++j) {
+      if (c.parameters[j].name == s.name) throw Violation("an accepted config lists '" + s.name + "' twice");
+    }
+    if (s.value) CheckFinite("a parameter value", *s.value);
+    if (s.status == id::ParamStatus::kPrior && (!s.value || !(s.prior_std > 0) || !std::isfinite(s.prior_std))) {
+      throw Violation("an accepted prior on '" + s.name + "' lacks its value or a positive std");
+    }
+  }
+  for (double v : {c.robust_scale, c.min_contact_speed_mps, c.max_relative_std, c.weak_relative_std,
+                   c.solver.function_tolerance, c.solver.gradient_tolerance, c.solver.parameter_tolerance,
+                   c.output_error.continuity_angle_std_rad, c.output_error.continuity_rate_std_radps}) {
+    CheckFinite("a config number", v);
+  }
+  if (c.robust_loss != "none" && c.chunk_samples != 1) {
+    throw Violation("a robust loss with residual blocks of several samples");
+  }
+}
+
+// The reader takes the format from the extension, so every input goes through both parsers.
+void OneIdentifyConfig(std::string_view bytes) {
+  try {
+    CheckIdentifyConfig(id::ReadIdentifyConfig(WriteTemp(bytes, "identify", ".json")));
+  } catch (const InputError&) {
+  } catch (const std::invalid_argument&) {
+  }
+  CheckIdentifyConfig(id::ReadIdentifyConfig(WriteTemp(bytes, "identify", ".yaml")));
+}
+
 }  // namespace
 
 const std::vector<Target>& Targets() {
@@ -216,6 +254,7 @@ const std::vector<Target>& Targets() {
       {"preset", &OnePreset},
       {"amplifier", &OneAmplifier},
       {"noload", &OneNoload},
+      {"identify_config", &OneIdentifyConfig},
   };
   return targets;
 }

@@ -125,7 +125,7 @@ bool FitAmplifier(const AmplifierData& d, const AmplifierFitOptions& options, Am
   for (std::size_t i = 0; i < n; ++i) all[i] = i;
   if (!Fittable(V, rest)) {
     if (flat) {
-      throw InputError(d.path, 0, 0, "",
+      throw InputError(d.path, 0, 0, "current_A",
                        "all " + std::to_string(n) + " points are on the amplifier's current clamp (the current "
                        "does not change with the DAC voltage): nothing below the clamp to fit");
     }
@@ -147,7 +147,7 @@ bool FitAmplifier(const AmplifierData& d, const AmplifierFitOptions& options, Am
     }
   }
   if (!Fittable(V, kept)) {
-    throw InputError(d.path, 0, 0, "",
+    throw InputError(d.path, 0, 0, "current_A",
                      std::to_string(kept.size()) + " unsaturated points (of " + std::to_string(n) +
                          ") cannot determine the 2 coefficients of the line (all points saturated?)");
   }

@@ -99,7 +99,7 @@ bool FitNoload(const NoloadData& d, const NoloadFitOptions& options, NoloadFit* 
     }
     const std::size_t distinct = std::set<double>(w.begin(), w.end()).size();
     if (idx.size() <= 3 || distinct < 3) {
-      throw InputError(d.paths[d.file[idx.front()]], 0, 0, "",
+      throw InputError(d.paths[d.file[idx.front()]], 0, 0, "wheel_speed_radps",
                        std::string(dir > 0 ? "forward" : "reverse") + " points of " + d.motor_set + ": " +
                            std::to_string(idx.size()) + " points at " + std::to_string(distinct) +
                            " distinct speeds; the quadratic I0(w) needs at least 4 points at 3 speeds");
@@ -121,7 +121,7 @@ bool FitNoload(const NoloadData& d, const NoloadFitOptions& options, NoloadFit* 
     (dir > 0 ? r.forward : r.reverse) = std::move(f);
   }
   if (!r.forward && !r.reverse) {
-    throw InputError(d.paths.front(), 0, 0, "", "no point with a nonzero wheel speed");
+    throw InputError(d.paths.front(), 0, 0, "wheel_speed_radps", "no point with a nonzero wheel speed");
   }
 
   std::vector<double> w, y;

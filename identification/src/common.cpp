@@ -263,8 +263,8 @@ Information ComputeInformation(ceres::Problem* problem, const std::vector<ceres:
       for (int l = 1; l <= lags; ++l) {
         const auto it = g.find(k - l);
         if (it == g.end()) continue;
-        const double x = static_cast<double>(l) / (lags + 1);
-        const double w = wheels ? std::min(1.0, 2.0 * (1.0 - x)) : 1.0 - x;
+        const double frac = static_cast<double>(l) / (lags + 1);
+        const double w = wheels ? std::min(1.0, 2.0 * (1.0 - frac)) : 1.0 - frac;
         T += w * (gk * it->second.transpose() + it->second * gk.transpose());
       }
     }

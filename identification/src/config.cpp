@@ -158,7 +158,8 @@ IdentifyConfig ReadIdentifyConfig(const std::string& path) {
   }
   if (!root["output_error"].isNone()) {
     const cv::FileNode n = root["output_error"];
-    rd.Keys(n, "output_error", {"segment_samples", "substeps", "linear_solver", "continuity_angle_std_rad",
+    rd.Keys(n, "output_error", {"segment_samples", "substeps", "linear_solver", "noise", "disturbance_std_Nm",
+                                "disturbance_passes", "disturbance_pass_iterations", "continuity_angle_std_rad",
                                 "continuity_rate_std_radps"});
     auto& o = c.output_error;
     if (!n["segment_samples"].isNone()) o.segment_samples = rd.Int(n["segment_samples"], "output_error.segment_samples", 2, 10000);
@@ -166,6 +167,14 @@ IdentifyConfig ReadIdentifyConfig(const std::string& path) {
     if (!n["linear_solver"].isNone())
       o.linear_solver = rd.OneOf(n["linear_solver"], "output_error.linear_solver",
                                  {"sparse_schur", "sparse_normal_cholesky", "dense_qr", "dense_schur"});
+    if (!n["noise"].isNone()) o.noise = rd.OneOf(n["noise"], "output_error.noise", {"process", "measurement"});
+    if (!n["disturbance_std_Nm"].isNone())
+      o.disturbance_std_Nm = rd.Pos(n["disturbance_std_Nm"], "output_error.disturbance_std_Nm");
+    if (!n["disturbance_passes"].isNone())
+      o.disturbance_passes = rd.Int(n["disturbance_passes"], "output_error.disturbance_passes", 0, 20);
+    if (!n["disturbance_pass_iterations"].isNone())
+      o.disturbance_pass_iterations =
+          rd.Int(n["disturbance_pass_iterations"], "output_error.disturbance_pass_iterations", 1, 1000);
     if (!n["continuity_angle_std_rad"].isNone())
       o.continuity_angle_std_rad = rd.Pos(n["continuity_angle_std_rad"], "output_error.continuity_angle_std_rad");
     if (!n["continuity_rate_std_radps"].isNone())

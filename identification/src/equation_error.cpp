@@ -246,14 +246,24 @@ std::vector<ConditionedRun> ConditionRuns(const std::vector<RunLog>& logs, const
       const auto a = static_cast<std::size_t>(jj - sp), b = static_cast<std::size_t>(jj + sp);
       c.al[j] = (tl[b] - 2 * tl[j] + tl[a]) / (hs * hs);
       c.ar[j] = (tr[b] - 2 * tr[j] + tr[a]) / (hs * hs);
-      double sl = 0, sr = 0;
+      // The rates for the state terms are hat-averaged over the same window as the current (s = 1:
+      // the central difference). A central difference over one period would add quantization noise
+      // to the friction regressors; at 100 Hz with s = 30 the AR whitening differences the
+      // residuals, so that noise is as large as the signal and the yaw inertia is pushed up
+      // (measured: 61 instead of 27.8 kg m^2 on the bench's 6 min log).
+      double sl = 0, sr = 0, rl = 0, rr = 0;
       for (int m = -sp; m < sp; ++m) {
         const double w = (sp - std::abs(m + 0.5)) / (sp * sp);
-        sl += w * il[static_cast<std::size_t>(jj + m)];
-        sr += w * ir[static_cast<std::size_t>(jj + m)];
+        const auto i = static_cast<std::size_t>(jj + m);
+        sl += w * il[i];
+        sr += w * ir[i];
+        rl += w * (tl[i + 1] - tl[i]);
+        rr += w * (tr[i + 1] - tr[i]);
       }
       c.cur_l[j] = sl;
       c.cur_r[j] = sr;
+      c.wl[j] = rl / T;
+      c.wr[j] = rr / T;
     }
     if (log.has_desired()) {
       // Reference wheel motion and the model currents for it (the load swing as measured).

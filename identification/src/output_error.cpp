@@ -3,12 +3,15 @@
 
 #include <ceres/ceres.h>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <memory>
 #include <sstream>
+#include <thread>
 
 #include "internal.hpp"
 #include "wmrid/models/actuator.hpp"
@@ -21,77 +24,300 @@ namespace {
 
 constexpr int kMinPeriods = 3;
 constexpr int kStateSize = 6;
+// Derivative columns carried per simulation pass: the default table (7 parameters) and the
+// segment's initial state fit in one pass.
+constexpr int kJetColumns = 16;
 
-// One segment's residuals (see output_error.hpp).
-struct SegmentResidual {
+bool ProcessNoise(const OutputErrorConfig& c) { return c.noise == "process"; }
+
+// A held segment integrates the swing alone (SwingAcceleration, cheap) and, over a long
+// swing release, resolves the pendulum frequency to 1e-5: with 2 RK4 steps per 0.1 s its phase
+// error alone moved the frequency by +0.003 % (2.7 sigma) on the shipped runs, so it takes 4x.
+constexpr int kHeldSubstepFactor = 4;
+
+// The unweighted residuals of one segment (see output_error.hpp): measured rows, then the defects.
+struct SegmentModel {
   const ParamTable* table;
   const ShootingRun* run;
   const ShootingSegment* seg;
-  const OutputErrorConfig* config;
+  int substeps;
 
   int MeasuredRows() const { return seg->has_next ? seg->periods : seg->periods + 1; }
   int Channels() const { return seg->held ? 1 : (run->swing ? 3 : 2); }
-  int NumResiduals() const { return MeasuredRows() * Channels() + (seg->has_next ? kStateSize : 0); }
+  int NumMeasured() const { return MeasuredRows() * Channels(); }
+  int NumResiduals() const { return NumMeasured() + (seg->has_next ? kStateSize : 0); }
 
   template <typename T>
   void Measure(const VehicleState<T>& s, int row, T* out) const {
     const auto k = static_cast<std::size_t>(row);
     int c = 0;
     if (!seg->held) {
-      out[c++] = (s[kThetaLeft] - T(run->wl[k])) / T(run->sigma_wheel_rad);
-      out[c++] = (s[kThetaRight] - T(run->wr[k])) / T(run->sigma_wheel_rad);
+      out[c++] = s[kThetaLeft] - T(run->wl[k]);
+      out[c++] = s[kThetaRight] - T(run->wr[k]);
     }
-    if (run->swing) out[c] = (s[kSwing] - T(run->zeta[k])) / T(run->sigma_swing_rad);
+    if (run->swing) out[c] = s[kSwing] - T(run->zeta[k]);
   }
 
+  // x: the estimated parameters, s0: the segment's initial state, s1: the next segment's (may be
+  // null without a successor; held constant here, its Jacobian is analytic).
   template <typename T>
-  bool operator()(T const* const* blocks, T* residuals) const {
-    const RobotParams<T> p = table->Make<T>(blocks[0], run->load);
+  void Raw(const T* x, const T* s0, const double* s1, T* out) const {
+    const RobotParams<T> p = table->Make<T>(x, run->load);
     VehicleState<T> s;
-    for (int i = 0; i < kStateSize; ++i) s[i] = blocks[1][i];
+    for (int i = 0; i < kStateSize; ++i) s[i] = s0[i];
     const int nch = Channels();
     const int rows = MeasuredRows();
-    const int substeps = std::max(1, config->substeps);
     for (int i = 0; i <= seg->periods; ++i) {
       const int row = seg->first_row + i;
-      if (i < rows) Measure(s, row, residuals + i * nch);
+      if (i < rows) Measure(s, row, out + i * nch);
       if (i == seg->periods) break;
       const auto k = static_cast<std::size_t>(row);
       const DriveInput<T> in{T(run->cur_l[k]), T(run->cur_r[k])};
       s = IntegrateHeld(p, s, in, run->period_s, substeps, seg->held);
     }
-    if (!seg->has_next) return true;
-    T* c = residuals + rows * nch;
-    const T* n = blocks[2];
+    if (!seg->has_next) return;
+    T* c = out + rows * nch;
     const T& r = p.geometry.wheel_radius_m;
     const T& b = p.geometry.half_track_m;
-    const T sa(config->continuity_angle_std_rad), sr(config->continuity_rate_std_radps);
-    c[0] = (s[kThetaLeft] - n[kThetaLeft]) / sa;
-    c[1] = (s[kThetaRight] - n[kThetaRight]) / sa;
-    c[2] = (s[kSwing] - n[kSwing]) / sa;
-    const T du1 = s[kU1] - n[kU1], du6 = s[kU6] - n[kU6];
-    c[3] = (du1 - b * du6) / (r * sr);
-    c[4] = (du1 + b * du6) / (r * sr);
-    c[5] = (s[kU7] - n[kU7]) / sr;
+    c[0] = s[kThetaLeft] - T(s1[kThetaLeft]);
+    c[1] = s[kThetaRight] - T(s1[kThetaRight]);
+    c[2] = s[kSwing] - T(s1[kSwing]);
+    const T du1 = s[kU1] - T(s1[kU1]), du6 = s[kU6] - T(s1[kU6]);
+    c[3] = (du1 - b * du6) / r;
+    c[4] = (du1 + b * du6) / r;
+    c[5] = s[kU7] - T(s1[kU7]);
+  }
+
+  // d(raw)/d(s1): -1 on the angle and swing-rate defects, the wheel-rate map on (u1, u6).
+  Eigen::MatrixXd NextStateJacobian(const double* x) const {
+    const RobotParams<double> p = table->Make<double>(x, run->load);
+    const double r = p.geometry.wheel_radius_m, b = p.geometry.half_track_m;
+    Eigen::MatrixXd D = Eigen::MatrixXd::Zero(NumResiduals(), kStateSize);
+    const int m = NumMeasured();
+    D(m + 0, kThetaLeft) = D(m + 1, kThetaRight) = D(m + 2, kSwing) = D(m + 5, kU7) = -1;
+    D(m + 3, kU1) = D(m + 4, kU1) = -1 / r;
+    D(m + 3, kU6) = b / r;
+    D(m + 4, kU6) = -b / r;
+    return D;
+  }
+};
+
+SegmentModel MakeModel(const ParamTable& table, const ShootingRun& run, const ShootingSegment& seg,
+                       const OutputErrorConfig& c) {
+  const int substeps = std::max(1, c.substeps) * (seg.held ? kHeldSubstepFactor : 1);
+  return SegmentModel{&table, &run, &seg, substeps};
+}
+
+// One segment's weighted residuals W * raw, W the lower-triangular inverse Cholesky factor of the
+// segment's residual covariance. Jacobians by forward-mode Jets of kJetColumns columns per pass
+// over (x, s0); the next state enters linearly.
+class SegmentCost final : public ceres::CostFunction {
+ public:
+  SegmentCost(const SegmentModel& model, Eigen::MatrixXd whitening) : model_(model), w_(std::move(whitening)) {
+    mutable_parameter_block_sizes()->push_back(model.table->num_estimated());
+    mutable_parameter_block_sizes()->push_back(kStateSize);
+    if (model.seg->has_next) mutable_parameter_block_sizes()->push_back(kStateSize);
+    set_num_residuals(model.NumResiduals());
+  }
+
+  bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
+    const int n = model_.table->num_estimated();
+    const int m = num_residuals();
+    const bool next = model_.seg->has_next;
+    const double* s1 = next ? params[2] : nullptr;
+    const bool want = jacobians && (jacobians[0] || jacobians[1] || (next && jacobians[2]));
+    Eigen::VectorXd raw(m);
+    Eigen::MatrixXd J;
+    if (!want) {
+      model_.Raw<double>(params[0], params[1], s1, raw.data());
+    } else {
+      using Jet = ceres::Jet<double, kJetColumns>;
+      const int cols = n + kStateSize;
+      J.resize(m, cols);
+      std::vector<Jet> xj(static_cast<std::size_t>(n)), sj(kStateSize), rj(static_cast<std::size_t>(m));
+      for (int c0 = 0; c0 < cols; c0 += kJetColumns) {
+        auto seed = [c0](double v, int col) {
+          Jet j(v);
+          if (col >= c0 && col < c0 + kJetColumns) j.v[col - c0] = 1;
+          return j;
+        };
+        for (int i = 0; i < n; ++i) xj[static_cast<std::size_t>(i)] = seed(params[0][i], i);
+        for (int i = 0; i < kStateSize; ++i) sj[static_cast<std::size_t>(i)] = seed(params[1][i], n + i);
+        model_.Raw<Jet>(xj.data(), sj.data(), s1, rj.data());
+        const int width = std::min(kJetColumns, cols - c0);
+        for (int k = 0; k < m; ++k) {
+          const Jet& e = rj[static_cast<std::size_t>(k)];
+          raw[k] = e.a;
+          for (int c = 0; c < width; ++c) J(k, c0 + c) = e.v[c];
+        }
+      }
+    }
+    const auto W = w_.triangularView<Eigen::Lower>();
+    Eigen::Map<Eigen::VectorXd>(residuals, m) = W * raw;
+    if (!want) return true;
+    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    if (jacobians[0]) Eigen::Map<RowMajor>(jacobians[0], m, n) = W * J.leftCols(n);
+    if (jacobians[1]) Eigen::Map<RowMajor>(jacobians[1], m, kStateSize) = W * J.rightCols(kStateSize);
+    if (next && jacobians[2]) Eigen::Map<RowMajor>(jacobians[2], m, kStateSize) = W * model_.NextStateJacobian(params[0]);
     return true;
   }
 
-  static ceres::CostFunction* Create(const ParamTable* table, const ShootingRun* run, const ShootingSegment* seg,
-                                     const OutputErrorConfig* config) {
-    auto* functor = new SegmentResidual{table, run, seg, config};
-    auto* f = new ceres::DynamicAutoDiffCostFunction<SegmentResidual, 8>(functor);
-    f->AddParameterBlock(table->num_estimated());
-    f->AddParameterBlock(kStateSize);
-    if (seg->has_next) f->AddParameterBlock(kStateSize);
-    f->SetNumResiduals(functor->NumResiduals());
-    return f;
-  }
+ private:
+  SegmentModel model_;
+  Eigen::MatrixXd w_;
 };
 
 std::vector<int> ConstantComponents(const ShootingRun& run, const ShootingSegment& seg) {
   if (seg.held) return {kThetaLeft, kThetaRight, kU1, kU6};
   if (!run.load) return {kSwing, kU7};
   return {};
+}
+
+// Sensitivity G of the raw residuals to the floor torques (dL, dR) of each period of the segment,
+// by the model's linearisation along the simulated segment (columns 2k, 2k + 1: period k).
+Eigen::MatrixXd DisturbanceSensitivity(const SegmentModel& model, const RobotParams<double>& p, const double* s0) {
+  const ShootingSegment& seg = *model.seg;
+  const ShootingRun& run = *model.run;
+  const int P = seg.periods, m = model.NumResiduals(), nch = model.Channels();
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(m, 2 * P);
+  if (seg.held) return G;  // at rest the wheels stick: the floor torque moves nothing
+  using Jet = ceres::Jet<double, kStateSize + 2>;
+  const RobotParams<Jet> pj = p.Cast<Jet>();
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(kStateSize, 2 * P);  // d x_i / d (d_0 .. d_{P-1})
+  VehicleState<double> x;
+  for (int i = 0; i < kStateSize; ++i) x[i] = s0[i];
+  auto measured = [&](int i) {
+    int c = 0;
+    G.row(i * nch + c++) = S.row(kThetaLeft);
+    G.row(i * nch + c++) = S.row(kThetaRight);
+    if (run.swing) G.row(i * nch + c) = S.row(kSwing);
+  };
+  const int rows = model.MeasuredRows();
+  for (int i = 0; i < P; ++i) {
+    if (i < rows) measured(i);
+    const auto k = static_cast<std::size_t>(seg.first_row + i);
+    VehicleState<Jet> xj;
+    for (int c = 0; c < kStateSize; ++c) xj[c] = Jet(x[c], c);
+    const DriveInput<Jet> in{Jet(run.cur_l[k]), Jet(run.cur_r[k]), Jet(0.0, kStateSize), Jet(0.0, kStateSize + 1)};
+    const VehicleState<Jet> y = IntegrateHeld(pj, xj, in, run.period_s, model.substeps, false);
+    Eigen::Matrix<double, kStateSize, kStateSize> A;
+    Eigen::Matrix<double, kStateSize, 2> B;
+    for (int r = 0; r < kStateSize; ++r) {
+      x[r] = y[r].a;
+      A.row(r) = y[r].v.head<kStateSize>().transpose();
+      B.row(r) = y[r].v.tail<2>().transpose();
+    }
+    S = A * S;
+    S.middleCols(2 * i, 2) += B;
+  }
+  if (rows > P) measured(P);
+  if (seg.has_next) {
+    const int d = model.NumMeasured();
+    const double r = p.geometry.wheel_radius_m, b = p.geometry.half_track_m;
+    G.row(d + 0) = S.row(kThetaLeft);
+    G.row(d + 1) = S.row(kThetaRight);
+    G.row(d + 2) = S.row(kSwing);
+    G.row(d + 3) = (S.row(kU1) - b * S.row(kU6)) / r;
+    G.row(d + 4) = (S.row(kU1) + b * S.row(kU6)) / r;
+    G.row(d + 5) = S.row(kU7);
+  }
+  return G;
+}
+
+// The parts of a segment's residual covariance C = D + sigma_d^2 G Q0 G': D diagonal (encoder
+// quantization on the measured rows, the continuity floors on the defects), Q0 the unit-variance
+// Gauss-Markov correlation of the per-period floor torques, phi^|k - l| within a wheel.
+struct SegmentNoise {
+  Eigen::VectorXd d;   // diagonal of D
+  Eigen::MatrixXd gq;  // G Q0^(1/2) (m x 2P): the disturbance's share is sigma_d^2 gq gq'
+};
+
+SegmentNoise MakeSegmentNoise(const SegmentModel& model, const RobotParams<double>& p, const double* s0,
+                              const OutputErrorConfig& config, double phi) {
+  SegmentNoise out;
+  const int m = model.NumResiduals(), nch = model.Channels(), meas = model.NumMeasured();
+  out.d.resize(m);
+  for (int i = 0; i < meas; ++i) {
+    const bool swing = model.seg->held || i % nch == 2;
+    out.d[i] = std::pow(swing ? model.run->sigma_swing_rad : model.run->sigma_wheel_rad, 2);
+  }
+  for (int i = meas; i < m; ++i)
+    out.d[i] = std::pow(i - meas < 3 ? config.continuity_angle_std_rad : config.continuity_rate_std_radps, 2);
+  const int P = model.seg->periods;
+  if (!ProcessNoise(config) || model.seg->held) {
+    out.gq = Eigen::MatrixXd::Zero(m, 0);
+    return out;
+  }
+  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(2 * P, 2 * P);
+  for (int k = 0; k < P; ++k)
+    for (int l = 0; l < P; ++l)
+      for (int w = 0; w < 2; ++w) Q(2 * k + w, 2 * l + w) = std::pow(phi, std::abs(k - l));
+  const Eigen::MatrixXd L = Q.llt().matrixL();
+  out.gq = DisturbanceSensitivity(model, p, s0) * L;
+  return out;
+}
+
+Eigen::MatrixXd Covariance(const SegmentNoise& n, double sigma_d) {
+  Eigen::MatrixXd C = (sigma_d * sigma_d) * (n.gq * n.gq.transpose());
+  C.diagonal() += n.d;
+  return C;
+}
+
+Eigen::MatrixXd Whitening(const Eigen::MatrixXd& C) {
+  const Eigen::LLT<Eigen::MatrixXd> llt(C);
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(C.rows(), C.cols());
+  return llt.matrixL().solve(I);
+}
+
+// sigma_d from the raw residuals at a solution: the value at which the weighted sum of squares of
+// the segments the disturbance reaches (moving ones), sum_j r_j' C_j(sigma_d)^-1 r_j, equals their
+// degrees of freedom, residuals minus free state components (a moment estimator that allows for
+// the fitted states; the shared parameters are few against thousands of residuals). With
+// D^-1/2 G Q0 G' D^-1/2 = V diag(lambda) V' and z = V' D^-1/2 r,
+// r' C^-1 r = sum_k z_k^2 / (1 + sigma_d^2 lambda_k), decreasing in sigma_d.
+double EstimateDisturbanceStd(const std::vector<SegmentNoise>& noise, const std::vector<Eigen::VectorXd>& raw,
+                              const std::vector<int>& dof_per_segment) {
+  std::vector<Eigen::VectorXd> z2(noise.size()), lambda(noise.size());
+  double dof = 0;
+  for (std::size_t j = 0; j < noise.size(); ++j) {
+    if (noise[j].gq.cols() == 0) continue;
+    dof += dof_per_segment[j];
+    const Eigen::VectorXd inv_sqrt = noise[j].d.cwiseSqrt().cwiseInverse();
+    const Eigen::MatrixXd A = inv_sqrt.asDiagonal() * noise[j].gq;
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A * A.transpose());
+    lambda[j] = es.eigenvalues().cwiseMax(0.0);
+    z2[j] = (es.eigenvectors().transpose() * inv_sqrt.cwiseProduct(raw[j])).array().square();
+  }
+  auto chi2 = [&](double var) {
+    double s = 0;
+    for (std::size_t j = 0; j < noise.size(); ++j)
+      if (lambda[j].size() > 0) s += (z2[j].array() / (1.0 + var * lambda[j].array())).sum();
+    return s;
+  };
+  if (dof <= 0 || chi2(0.0) <= dof) return 0.0;
+  double lo = -30, hi = 5;  // log10 of sigma_d^2 [N^2 m^2]
+  if (chi2(std::pow(10.0, hi)) > dof) return std::pow(10.0, hi / 2);
+  for (int it = 0; it < 100; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (chi2(std::pow(10.0, mid)) > dof ? lo : hi) = mid;
+  }
+  return std::pow(10.0, 0.25 * (lo + hi));
+}
+
+// fn(j) for j in [0, count) on up to `threads` threads (each j touches only its own outputs).
+template <typename Fn>
+void ParallelFor(std::size_t count, int threads, const Fn& fn) {
+  const std::size_t workers = std::min<std::size_t>(static_cast<std::size_t>(std::max(1, threads)), count);
+  if (workers <= 1) {
+    for (std::size_t j = 0; j < count; ++j) fn(j);
+    return;
+  }
+  std::vector<std::thread> pool;
+  for (std::size_t w = 0; w < workers; ++w)
+    pool.emplace_back([&, w] {
+      for (std::size_t j = w; j < count; j += workers) fn(j);
+    });
+  for (auto& t : pool) t.join();
 }
 
 }  // namespace
@@ -200,14 +426,38 @@ Eigen::Matrix<double, 6, 1> InitialSegmentState(const ShootingRun& run, const Sh
   return s;
 }
 
+Eigen::MatrixXd SegmentResidualCovariance(const ParamTable& table, const double* x, const ShootingRun& run,
+                                          const ShootingSegment& seg, const double* s0, const OutputErrorConfig& config,
+                                          double disturbance_std_Nm, double correlation_time_s) {
+  const SegmentModel model = MakeModel(table, run, seg, config);
+  const double phi = std::exp(-run.period_s / correlation_time_s);
+  return Covariance(MakeSegmentNoise(model, table.Make<double>(x, run.load), s0, config, phi), disturbance_std_Nm);
+}
+
 ceres::CostFunction* MakeOutputErrorCost(const ParamTable* table, const ShootingRun* run, const ShootingSegment* seg,
-                                         const OutputErrorConfig* config) {
-  return SegmentResidual::Create(table, run, seg, config);
+                                         const OutputErrorConfig* config, const Eigen::MatrixXd* whitening) {
+  const SegmentModel model = MakeModel(*table, *run, *seg, *config);
+  if (whitening) return new SegmentCost(model, *whitening);
+  // Measurement noise only: D of MakeSegmentNoise, without the disturbance.
+  OutputErrorConfig plain = *config;
+  plain.noise = "measurement";
+  const std::vector<double> x = table->InitialValues();
+  const Eigen::Matrix<double, 6, 1> s0 = Eigen::Matrix<double, 6, 1>::Zero();
+  const SegmentNoise n = MakeSegmentNoise(model, table->Make<double>(x.data(), run->load), s0.data(), plain, 0.0);
+  return new SegmentCost(model, Eigen::MatrixXd(n.d.cwiseSqrt().cwiseInverse().asDiagonal()));
 }
 
 IdentifyResult EstimateOutputError(const std::vector<RunLog>& logs, const RobotConfig& reference,
                                    const IdentifyConfig& config, const IdentifyResult* start) {
   const auto t0 = std::chrono::steady_clock::now();
+  const OutputErrorConfig& oc = config.output_error;
+  if (oc.noise != "process" && oc.noise != "measurement")
+    throw std::invalid_argument("output_error.noise: '" + oc.noise + "' is not one of: measurement, process");
+  if (!(oc.continuity_angle_std_rad > 0) || !(oc.continuity_rate_std_radps > 0) || !(oc.disturbance_std_Nm >= 0))
+    throw std::invalid_argument("output_error: the continuity stds must be positive and disturbance_std_Nm not negative");
+  const bool process = ProcessNoise(oc);
+  if (process && !(reference.disturbance.correlation_time_s > 0))
+    throw std::invalid_argument("disturbance.correlation_time_s of the parameters must be positive");
   (void)ConditionRuns(logs, reference, config);  // the same validation as the equation error
   ParamTable table(reference.physical, config.parameters, config.distribution);
   std::vector<std::string> dropped;
@@ -241,58 +491,137 @@ IdentifyResult EstimateOutputError(const std::vector<RunLog>& logs, const RobotC
   if (segs.empty())
     throw NotIdentifiable("no shooting segment: the robot never moves faster than min_contact_speed_mps and no swing is logged");
 
-  ceres::Problem::Options po;
-  po.manifold_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
   std::vector<std::array<double, kStateSize>> states(segs.size());
-  const RobotParams<double> p0 = table.Make<double>(x.data(), false);
-  int residuals = 0;
-  for (std::size_t j = 0; j < segs.size(); ++j) {
-    const auto s = InitialSegmentState(runs[static_cast<std::size_t>(segs[j].run)], segs[j], p0);
-    for (int i = 0; i < kStateSize; ++i) states[j][static_cast<std::size_t>(i)] = s[i];
+  {
+    const RobotParams<double> p0 = table.Make<double>(x.data(), false);
+    for (std::size_t j = 0; j < segs.size(); ++j) {
+      const auto s = InitialSegmentState(runs[static_cast<std::size_t>(segs[j].run)], segs[j], p0);
+      for (int i = 0; i < kStateSize; ++i) states[j][static_cast<std::size_t>(i)] = s[i];
+    }
   }
-  for (std::size_t j = 0; j < segs.size(); ++j) {
-    const ShootingRun& run = runs[static_cast<std::size_t>(segs[j].run)];
-    ceres::CostFunction* f = MakeOutputErrorCost(&table, &run, &segs[j], &config.output_error);
-    residuals += f->num_residuals();
-    std::vector<double*> blocks = {x.data(), states[j].data()};
-    if (segs[j].has_next) blocks.push_back(states[j + 1].data());
-    problem.AddResidualBlock(f, nullptr, blocks);
-  }
-  for (std::size_t j = 0; j < segs.size(); ++j) {
-    const std::vector<int> c = ConstantComponents(runs[static_cast<std::size_t>(segs[j].run)], segs[j]);
-    if (!c.empty()) problem.SetManifold(states[j].data(), new ceres::SubsetManifold(kStateSize, c));
-  }
-  detail::AddBoundsAndPriors(table, x.data(), &problem);
-
-  ceres::Solver::Options o =
-      detail::SolverOptions(config.solver, detail::ParseLinearSolver(config.output_error.linear_solver));
-  // Schur solvers: Ceres picks the eliminated group itself, an independent set of segment states
-  // (consecutive segments share a continuity block, so not all of them can be eliminated at once).
-  ceres::Solver::Summary summary;
-  ceres::Solve(o, &problem, &summary);
-  if (!summary.IsSolutionUsable()) throw NotIdentifiable("the output-error solve failed: " + summary.message);
+  std::vector<SegmentModel> models;
+  models.reserve(segs.size());
+  for (const auto& s : segs) models.push_back(MakeModel(table, runs[static_cast<std::size_t>(s.run)], s, oc));
+  const double phi = process ? std::exp(-reference.control.period_s / reference.disturbance.correlation_time_s) : 0.0;
 
   const int n = table.num_estimated();
+  const ceres::Solver::Options options = detail::SolverOptions(config.solver, detail::ParseLinearSolver(oc.linear_solver));
+  const int passes = process ? 1 + std::max(0, oc.disturbance_passes) : 1;
+  double sigma_d = process ? oc.disturbance_std_Nm : 0.0;
+  std::vector<double> sigma_history = {sigma_d};
+  std::vector<SegmentNoise> noise(segs.size());
+  using Clock = std::chrono::steady_clock;
+  double linearise_s = 0;
+  auto linearise = [&] {
+    const auto tl = Clock::now();
+    ParallelFor(segs.size(), config.solver.threads, [&](std::size_t j) {
+      noise[j] = MakeSegmentNoise(models[j], table.Make<double>(x.data(), models[j].run->load), states[j].data(), oc, phi);
+    });
+    linearise_s += std::chrono::duration<double>(Clock::now() - tl).count();
+  };
+  linearise();
+
+  std::unique_ptr<ceres::Problem> problem;
+  ceres::Solver::Summary summary;
+  int residuals = 0, iterations = 0;
+  std::ostringstream pass_log;
+  double solve_s = 0, linear_s = 0, jacobian_s = 0, residual_s = 0, initial_cost = 0;
+  for (int pass = 0; pass < passes; ++pass) {
+    ceres::Problem::Options po;
+    po.manifold_ownership = ceres::TAKE_OWNERSHIP;
+    problem = std::make_unique<ceres::Problem>(po);
+    residuals = 0;
+    std::vector<Eigen::MatrixXd> weights(segs.size());
+    ParallelFor(segs.size(), config.solver.threads, [&](std::size_t j) { weights[j] = Whitening(Covariance(noise[j], sigma_d)); });
+    for (std::size_t j = 0; j < segs.size(); ++j) {
+      ceres::CostFunction* f = new SegmentCost(models[j], std::move(weights[j]));
+      residuals += f->num_residuals();
+      std::vector<double*> blocks = {x.data(), states[j].data()};
+      if (segs[j].has_next) blocks.push_back(states[j + 1].data());
+      problem->AddResidualBlock(f, nullptr, blocks);
+    }
+    for (std::size_t j = 0; j < segs.size(); ++j) {
+      const std::vector<int> c = ConstantComponents(runs[static_cast<std::size_t>(segs[j].run)], segs[j]);
+      if (!c.empty()) problem->SetManifold(states[j].data(), new ceres::SubsetManifold(kStateSize, c));
+    }
+    detail::AddBoundsAndPriors(table, x.data(), problem.get());
+    // Schur solvers: Ceres picks the eliminated group itself, an independent set of segment states
+    // (consecutive segments share a continuity block, so not all of them can be eliminated at once).
+    ceres::Solver::Options o = options;
+    if (pass + 1 < passes) o.max_num_iterations = std::max(1, oc.disturbance_pass_iterations);
+    ceres::Solve(o, problem.get(), &summary);
+    if (!summary.IsSolutionUsable()) throw NotIdentifiable("the output-error solve failed: " + summary.message);
+    if (pass == 0) initial_cost = summary.initial_cost;
+    iterations += static_cast<int>(summary.iterations.size()) - 1;
+    pass_log << (pass ? ", " : "") << summary.iterations.size() - 1 << " iterations " << summary.total_time_in_seconds << " s";
+    solve_s += summary.total_time_in_seconds;
+    linear_s += summary.linear_solver_time_in_seconds;
+    jacobian_s += summary.jacobian_evaluation_time_in_seconds;
+    residual_s += summary.residual_evaluation_time_in_seconds;
+    if (pass + 1 == passes) break;
+    // Re-linearise at the solution and re-estimate the disturbance level from its residuals.
+    linearise();
+    std::vector<Eigen::VectorXd> raw(segs.size());
+    for (std::size_t j = 0; j < segs.size(); ++j) {
+      raw[j].resize(models[j].NumResiduals());
+      models[j].Raw<double>(x.data(), states[j].data(), segs[j].has_next ? states[j + 1].data() : nullptr, raw[j].data());
+    }
+    std::vector<int> dof(segs.size());
+    for (std::size_t j = 0; j < segs.size(); ++j)
+      dof[j] = models[j].NumResiduals() - kStateSize +
+               static_cast<int>(ConstantComponents(runs[static_cast<std::size_t>(segs[j].run)], segs[j]).size());
+    sigma_d = EstimateDisturbanceStd(noise, raw, dof);
+    sigma_history.push_back(sigma_d);
+  }
+
   Eigen::MatrixXd cov;
-  if (!detail::ParameterCovariance(&problem, x.data(), n, config.solver.threads, &cov))
+  const auto tc = Clock::now();
+  const bool full_rank = detail::ParameterCovariance(problem.get(), x.data(), n, config.solver.threads, &cov);
+  const double covariance_s = std::chrono::duration<double>(Clock::now() - tc).count();
+  if (!full_rank)
     throw NotIdentifiable("the output-error covariance is rank deficient at the solution");
   const int dof = summary.num_residuals - summary.num_effective_parameters;
   const double chi2 = dof > 0 ? 2 * summary.final_cost / dof : 1.0;
   if (chi2 > 1) cov *= chi2;
 
-  // Where the cost sits: angle residuals of moving and of held segments, continuity defects.
+  IdentifyResult res;
+  // Per run and row: the angle residuals (simulated - measured) and the segments' innovations
+  // (the whitened residuals of the measured rows), NaN where no segment measures the row.
+  for (const ShootingRun& run : runs) {
+    RawResiduals raw;
+    raw.left.assign(run.wl.size(), NAN);
+    raw.right = raw.swing = raw.left;
+    res.residuals.push_back(raw);
+    for (auto& w : res.whitened) w.push_back(raw.left);
+  }
+  // Where the cost sits: weighted residuals of moving and of held segments, continuity defects.
   double ss_move = 0, ss_held = 0, ss_cont = 0;
   int n_move = 0, n_held = 0, n_cont = 0;
   for (std::size_t j = 0; j < segs.size(); ++j) {
-    const ShootingRun& run = runs[static_cast<std::size_t>(segs[j].run)];
-    const SegmentResidual f{&table, &run, &segs[j], &config.output_error};
-    std::vector<double> e(static_cast<std::size_t>(f.NumResiduals()));
-    const double* blocks[3] = {x.data(), states[j].data(), segs[j].has_next ? states[j + 1].data() : nullptr};
-    f(blocks, e.data());
-    const int meas = f.MeasuredRows() * f.Channels();
+    const SegmentModel& f = models[j];
+    Eigen::VectorXd raw(f.NumResiduals());
+    f.Raw<double>(x.data(), states[j].data(), segs[j].has_next ? states[j + 1].data() : nullptr, raw.data());
+    const Eigen::VectorXd e = Whitening(Covariance(noise[j], sigma_d)).triangularView<Eigen::Lower>() * raw;
+    const int meas = f.NumMeasured(), nch = f.Channels();
+    const auto ri = static_cast<std::size_t>(segs[j].run);
+    RawResiduals& out = res.residuals[ri];
+    for (int i = 0; i < f.MeasuredRows(); ++i) {
+      const auto row = static_cast<std::size_t>(segs[j].first_row + i);
+      int c = 0;
+      if (!segs[j].held) {
+        out.left[row] = raw[i * nch];
+        out.right[row] = raw[i * nch + 1];
+        res.whitened[kFitWheelLeft][ri][row] = e[i * nch];
+        res.whitened[kFitWheelRight][ri][row] = e[i * nch + 1];
+        c = 2;
+      }
+      if (f.run->swing) {
+        out.swing[row] = raw[i * nch + c];
+        res.whitened[kFitSwing][ri][row] = e[i * nch + c];
+      }
+    }
     for (int i = 0; i < f.NumResiduals(); ++i) {
-      const double v = e[static_cast<std::size_t>(i)] * e[static_cast<std::size_t>(i)];
+      const double v = e[i] * e[i];
       if (i >= meas) {
         ss_cont += v;
         ++n_cont;
@@ -307,21 +636,32 @@ IdentifyResult EstimateOutputError(const std::vector<RunLog>& logs, const RobotC
   }
   auto rms = [](double ss, int count) { return count > 0 ? std::sqrt(ss / count) : 0.0; };
 
-  IdentifyResult res;
   res.method = Method::kOutputError;
   res.current = config.current;
   detail::FillSolverReport(summary, "output-error", &res);
   res.solver.residuals = residuals;
   res.solver.residual_blocks = static_cast<int>(segs.size());
-  res.solver.time_s = summary.total_time_in_seconds;
+  res.solver.iterations = iterations;
+  res.solver.initial_cost = initial_cost;
+  res.solver.time_s = solve_s;
   detail::AssembleEstimates(table, x, cov, reference, config, dropped, &res);
   std::ostringstream os;
-  os << "output-error: " << segs.size() << " shooting segments, reduced chi-square " << chi2
-     << (chi2 > 1 ? " (covariance scaled by it: unmodelled floor disturbance)" : "")
-     << "; whitened rms: moving angles " << rms(ss_move, n_move) << ", held swing " << rms(ss_held, n_held)
-     << ", continuity " << rms(ss_cont, n_cont) << "; solve " << summary.total_time_in_seconds << " s (linear solver "
-     << summary.linear_solver_time_in_seconds << " s, Jacobians " << summary.jacobian_evaluation_time_in_seconds
-     << " s, residuals " << summary.residual_evaluation_time_in_seconds << " s); total with covariance "
+  os << "output-error: " << segs.size() << " shooting segments of up to " << std::max(kMinPeriods, oc.segment_samples)
+     << " periods, ";
+  if (process) {
+    os << "floor disturbance as process noise (correlation time " << reference.disturbance.correlation_time_s
+       << " s from the parameters), its std per wheel";
+    for (std::size_t i = 0; i < sigma_history.size(); ++i)
+      os << (i == 0 ? " " : " -> ") << sigma_history[i] << (i == 0 ? " N m (start)" : "");
+    os << " N m (estimated from the residuals; solves: " << pass_log.str() << ")";
+  } else {
+    os << "measurement noise only (the floor disturbance is not modelled: biased in closed loop)";
+  }
+  os << "; reduced chi-square " << chi2 << (chi2 > 1 ? " (covariance scaled by it)" : "")
+     << "; weighted rms: moving rows " << rms(ss_move, n_move) << ", held swing " << rms(ss_held, n_held)
+     << ", continuity " << rms(ss_cont, n_cont) << "; solve " << solve_s << " s (linear solver " << linear_s
+     << " s, Jacobians " << jacobian_s << " s, residuals " << residual_s << " s); linearisations " << linearise_s
+     << " s, covariance " << covariance_s << " s; total "
      << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s";
   res.warnings.push_back(os.str());
   return res;

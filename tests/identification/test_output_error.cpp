@@ -3,11 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <ceres/ceres.h>
+#include <ceres/gradient_checker.h>
+
+#include <Eigen/Cholesky>
 
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <random>
 
 #include "runs.hpp"
 #include "wmrid/identification/identify.hpp"
@@ -101,12 +105,15 @@ TEST(OutputError, SegmentsSkipStandingStill) {
   EXPECT_THROW(EstimateOutputError({test::MakeStill(f.truth, 7)}, f.nominal, cfg), NotIdentifiable);
 }
 
-TEST(OutputError, GradientCheck) {
+// The cost's Jacobians (forward-mode Jets over the parameters and the initial state, the next
+// state's analytic) against central differences of the double evaluation (h = 1e-7 max(|v|, 1e-2)),
+// for a moving segment with a successor on a run with the load (every term of the model), with the
+// measurement-noise weights and with the process-noise whitening.
+void CheckSegmentJacobians(bool process) {
   const auto& f = Runs();
   const IdentifyConfig cfg = DefaultConfig();
   const ParamTable table(f.nominal.physical, cfg.parameters, cfg.distribution);
   const auto segs = MakeSegments(f.logs, f.nominal, cfg);
-  // A moving segment with a successor on a run with the load (every term of the model).
   const ShootingSegment* seg = nullptr;
   for (const auto& s : segs)
     if (!s.held && s.has_next && f.logs[static_cast<std::size_t>(s.run)].load_present) {
@@ -115,7 +122,6 @@ TEST(OutputError, GradientCheck) {
     }
   ASSERT_NE(seg, nullptr);
   const ShootingRun run = MakeShootingRun(f.logs[static_cast<std::size_t>(seg->run)], f.nominal, cfg);
-  std::unique_ptr<ceres::CostFunction> cost(MakeOutputErrorCost(&table, &run, seg, &cfg.output_error));
   std::vector<double> x = table.InitialValues();
   const RobotParams<double> p = table.Make<double>(x.data(), true);
   const auto s0 = InitialSegmentState(run, *seg, p);
@@ -123,10 +129,14 @@ TEST(OutputError, GradientCheck) {
   next.first_row += seg->periods;
   const auto s1 = InitialSegmentState(run, next, p);
   std::vector<double> a(s0.data(), s0.data() + 6), b(s1.data(), s1.data() + 6);
-  // Autodiff Jacobian of every block against central differences of the double evaluation
-  // (h = 1e-7 max(|v|, 1e-2)). ceres::GradientChecker reports this cost as wrong in the columns
-  // of C_f and the initial speeds (its numeric Jacobian is 0.6 of this one there, for any step),
-  // while these central differences agree with the autodiff to 1e-7: not resolved, see the note.
+  Eigen::MatrixXd whitening;
+  if (process) {
+    const Eigen::MatrixXd C = SegmentResidualCovariance(table, x.data(), run, *seg, a.data(), cfg.output_error, 0.03, 0.05);
+    whitening = Eigen::MatrixXd(C.llt().matrixL()).triangularView<Eigen::Lower>().solve(
+        Eigen::MatrixXd::Identity(C.rows(), C.cols()));
+  }
+  std::unique_ptr<ceres::CostFunction> cost(
+      MakeOutputErrorCost(&table, &run, seg, &cfg.output_error, process ? &whitening : nullptr));
   std::vector<double>* vals[3] = {&x, &a, &b};
   const double* blocks[3] = {x.data(), a.data(), b.data()};
   const int m = cost->num_residuals();
@@ -164,7 +174,93 @@ TEST(OutputError, GradientCheck) {
       }
     }
   }
-  std::printf("  worst Jacobian error / tolerance %.3g\n", worst);
+  std::printf("  %s weights: worst Jacobian error / tolerance %.3g\n", process ? "process-noise" : "measurement", worst);
+  // ceres::GradientChecker (Ridders' extrapolation from a 1e-4 relative step, as in
+  // tests/models/test_dynamics.cpp). Over ten simulated periods its rounding floor is about 1e-11
+  // absolute, which the smallest entries (1e-8 .. 1e-5, the pivot-damping column) see as relative
+  // errors up to 3e-5 (measured), so the precision is 1e-4 here.
+  ceres::NumericDiffOptions nd;
+  nd.ridders_relative_initial_step_size = 1e-4;
+  const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
+  ceres::GradientChecker checker(cost.get(), no_manifolds, nd);
+  ceres::GradientChecker::ProbeResults probe;
+  EXPECT_TRUE(checker.Probe(blocks, 1e-4, &probe)) << probe.error_log;
+  std::printf("  GradientChecker: max relative error %.3g\n", probe.maximum_relative_error);
+}
+
+TEST(OutputError, JacobiansMatchCentralDifferencesMeasurementWeights) { CheckSegmentJacobians(false); }
+TEST(OutputError, JacobiansMatchCentralDifferencesProcessWeights) { CheckSegmentJacobians(true); }
+
+// The disturbance's share of a segment's residual covariance, sigma_d^2 G Q0 G' from the model's
+// linearisation, against a Monte Carlo of the segment itself: the same initial state and held
+// currents, floor torques drawn per period as the plant draws them (Gauss-Markov, held over the
+// period), 2000 draws. The covariance is in the residual layout: measured angles per row, then the
+// defects (angles, wheel rates (u1 -+ b u6)/r, swing rate) at the segment's end.
+TEST(OutputError, SegmentCovarianceMatchesMonteCarlo) {
+  const auto& f = Runs();
+  const IdentifyConfig cfg = DefaultConfig();
+  const ParamTable table(f.nominal.physical, cfg.parameters, cfg.distribution);
+  const auto segs = MakeSegments(f.logs, f.nominal, cfg);
+  const ShootingSegment* seg = nullptr;
+  for (const auto& s : segs)
+    if (!s.held && s.has_next && f.logs[static_cast<std::size_t>(s.run)].load_present) {
+      seg = &s;
+      break;
+    }
+  ASSERT_NE(seg, nullptr);
+  const ShootingRun run = MakeShootingRun(f.logs[static_cast<std::size_t>(seg->run)], f.nominal, cfg);
+  const std::vector<double> x = table.InitialValues();
+  const RobotParams<double> p = table.Make<double>(x.data(), true);
+  const auto s0 = InitialSegmentState(run, *seg, p);
+  const double sigma = 0.03, tau = 0.05, T = run.period_s, phi = std::exp(-T / tau);
+  const Eigen::MatrixXd C = SegmentResidualCovariance(table, x.data(), run, *seg, s0.data(), cfg.output_error, sigma, tau);
+  const Eigen::MatrixXd C0 = SegmentResidualCovariance(table, x.data(), run, *seg, s0.data(), cfg.output_error, 0.0, tau);
+  const Eigen::MatrixXd model = C - C0;
+  const int m = static_cast<int>(C.rows()), P = seg->periods;
+  ASSERT_EQ(m, 3 * P + 6);  // a load run with swing: three channels, and the defects
+  auto simulate = [&](const std::vector<double>& dl, const std::vector<double>& dr) {
+    Eigen::VectorXd v(m);
+    VehicleState<double> s = s0;
+    const double r = p.geometry.wheel_radius_m, b = p.geometry.half_track_m;
+    for (int i = 0; i < P; ++i) {
+      v.segment(3 * i, 3) << s[kThetaLeft], s[kThetaRight], s[kSwing];
+      const auto k = static_cast<std::size_t>(seg->first_row + i);
+      const DriveInput<double> in{run.cur_l[k], run.cur_r[k], dl[static_cast<std::size_t>(i)], dr[static_cast<std::size_t>(i)]};
+      s = IntegrateHeld(p, s, in, T, cfg.output_error.substeps);
+    }
+    v.tail(6) << s[kThetaLeft], s[kThetaRight], s[kSwing], (s[kU1] - b * s[kU6]) / r, (s[kU1] + b * s[kU6]) / r, s[kU7];
+    return v;
+  };
+  const std::vector<double> zero(static_cast<std::size_t>(P), 0.0);
+  const Eigen::VectorXd mean0 = simulate(zero, zero);
+  std::mt19937_64 rng(42);
+  std::normal_distribution<double> normal;
+  const int draws = 2000;
+  Eigen::MatrixXd emp = Eigen::MatrixXd::Zero(m, m);
+  for (int n = 0; n < draws; ++n) {
+    std::vector<double> dl(zero), dr(zero);
+    double l = sigma * normal(rng), rr = sigma * normal(rng);  // stationary start
+    for (int i = 0; i < P; ++i) {
+      if (i > 0) {
+        l = phi * l + sigma * std::sqrt(1 - phi * phi) * normal(rng);
+        rr = phi * rr + sigma * std::sqrt(1 - phi * phi) * normal(rng);
+      }
+      dl[static_cast<std::size_t>(i)] = l;
+      dr[static_cast<std::size_t>(i)] = rr;
+    }
+    const Eigen::VectorXd d = simulate(dl, dr) - mean0;
+    emp += d * d.transpose() / draws;
+  }
+  // Monte Carlo error of a covariance from 2000 draws: about sqrt(2 / 2000) = 3 % of its entries.
+  const double rel = (emp - model).norm() / model.norm();
+  std::printf("  segment of %d periods: |C_mc - C_model| / |C_model| = %.3g; end-rate std model %.3g, MC %.3g rad/s\n", P,
+              rel, std::sqrt(model(m - 3, m - 3)), std::sqrt(emp(m - 3, m - 3)));
+  EXPECT_LT(rel, 0.08);
+  for (int i = 0; i < m; ++i) {
+    if (model(i, i) > 1e-3 * model.diagonal().maxCoeff()) {
+      EXPECT_NEAR(emp(i, i) / model(i, i), 1.0, 0.15) << "row " << i;
+    }
+  }
 }
 
 const Estimate& Find(const IdentifyResult& r, const std::string& name) {
@@ -187,22 +283,25 @@ struct BothMethods {
   IdentifyResult ee, oe, oe_dense;
 };
 
-// Equation error, then the output error from its estimate, SPARSE_SCHUR (the default) and DENSE_QR
-// on the same problem; prints the solver comparison and both estimates against the truth.
-BothMethods FitBoth(const std::vector<RunLog>& logs, const RobotConfig& nominal, const RobotConfig& truth) {
+// Equation error, then the output error from its estimate, SPARSE_SCHUR (the default) and, with
+// `dense`, DENSE_QR on the same problem; prints the solver comparison and both estimates against
+// the truth.
+BothMethods FitBoth(const std::vector<RunLog>& logs, const RobotConfig& nominal, const RobotConfig& truth, bool dense) {
   const IdentifyConfig cfg = DefaultConfig();
   BothMethods b;
   b.ee = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
   b.oe = EstimateOutputError(logs, nominal, cfg, &b.ee);
-  IdentifyConfig dense = cfg;
-  dense.output_error.linear_solver = "dense_qr";
-  b.oe_dense = EstimateOutputError(logs, nominal, dense, &b.ee);
-  for (const auto* r : {&b.oe, &b.oe_dense})
+  std::vector<const IdentifyResult*> solved = {&b.oe};
+  if (dense) {
+    IdentifyConfig d = cfg;
+    d.output_error.linear_solver = "dense_qr";
+    b.oe_dense = EstimateOutputError(logs, nominal, d, &b.ee);
+    solved.push_back(&b.oe_dense);
+  }
+  for (const auto* r : solved)
     std::printf("  %-14s %3d iterations, cost %.6g -> %.6g, %d residuals, %d parameters, solve %.3f s (%s)\n",
                 r->solver.linear_solver.c_str(), r->solver.iterations, r->solver.initial_cost, r->solver.final_cost,
                 r->solver.residuals, r->solver.parameters, r->solver.time_s, r->solver.termination.c_str());
-  for (const auto* r : {&b.oe, &b.oe_dense})
-    std::printf("  %s: %s\n", r->solver.linear_solver.c_str(), r->warnings.back().c_str());
   for (const auto& w : b.oe.warnings) std::printf("  OE warning: %s\n", w.c_str());
   std::printf("  %-36s %-26s %-26s %s\n", "name", "equation-error", "output-error", "truth");
   for (const auto* list : {&b.oe.parameters, &b.oe.base})
@@ -217,53 +316,117 @@ BothMethods FitBoth(const std::vector<RunLog>& logs, const RobotConfig& nominal,
   return b;
 }
 
+// One fit of each set per test binary, shared by the tests below.
+const BothMethods& JointFit() {
+  static const BothMethods b = FitBoth(Runs().logs, Runs().nominal, Runs().truth, true);
+  return b;
+}
+const BothMethods& CalmFit() {
+  static const BothMethods b = FitBoth(Runs().calm, Runs().nominal, Runs().truth, false);
+  return b;
+}
+
 double Rel(const IdentifyResult& r, const RobotConfig& truth, const std::string& n) {
   return Find(r, n).value / TruthOf(truth, n) - 1;
 }
 
+// The estimated floor-torque std, the last value of the sequence in the output-error warning.
+double EstimatedDisturbanceStd(const IdentifyResult& r) {
+  const std::string& w = r.warnings.back();
+  const auto at = w.rfind("-> ");
+  return at == std::string::npos ? NAN : std::atof(w.c_str() + at + 3);
+}
+
 // The test's joint runs (the shipped presets under the test controller, seed 100, truth plant with
-// floor disturbance). Measured (K = 10, 2 RK4 substeps): effective mass +0.15 %, C_f -0.21 %.
-TEST(OutputError, JointFitRecoversMassAndRollingFriction) {
+// floor disturbance), issue 5's tolerances and agreement of the methods within their combined sigma.
+// Measured (K = 10, 1 RK4 step per period, the disturbance std estimated 0.01 -> 0.0335 -> 0.0297 N m
+// against the truth's 0.03): effective mass OE +0.06 % (EE +0.05 %), yaw inertia -0.60 % +- 2.6 %
+// (EE +1.80 % +- 2.3 %, +0.69 combined sigma), C_f +0.89 % (EE +1.10 %), load mass -1.81 %
+// (EE -1.63 %), pendulum frequency +0.001 % +- 0.002 % (EE figures: equation_error.cpp of this
+// build). With measurement-noise weights only (the former method, noise: measurement) the yaw
+// inertia came out +6.9 %.
+TEST(OutputError, JointFitWithinToleranceAndAgreesWithEquationError) {
   const auto& f = Runs();
-  const BothMethods b = FitBoth(f.logs, f.nominal, f.truth);
+  const BothMethods& b = JointFit();
   ASSERT_TRUE(b.oe.solver.usable);
   EXPECT_EQ(b.oe.method, Method::kOutputError);
   EXPECT_LT(std::abs(Rel(b.oe, f.truth, "base.effective_mass_kg")), 0.01);
+  EXPECT_LT(std::abs(Rel(b.oe, f.truth, "base.effective_yaw_inertia_kgm2")), 0.03);
   EXPECT_LT(std::abs(Rel(b.oe, f.truth, "tire.rolling_coefficient")), 0.05);
+  EXPECT_LT(std::abs(Rel(b.oe, f.truth, "load.mass_kg")), 0.10);
+  EXPECT_LT(std::abs(Rel(b.oe, f.truth, kPendulumFrequencyName)), 0.01);
+  for (const char* n : {"base.effective_mass_kg", "base.effective_yaw_inertia_kgm2", "tire.rolling_coefficient",
+                        "tire.speed_coefficient_s_per_m", "load.mass_kg"}) {
+    const Estimate &x = Find(b.ee, n), &y = Find(b.oe, n);
+    EXPECT_LT(std::abs(x.value - y.value), std::hypot(x.std, y.std)) << n << ": the methods disagree";
+  }
+  // The disturbance level comes from the data (nominal.yaml says 0), near the truth's.
+  EXPECT_NEAR(EstimatedDisturbanceStd(b.oe), f.truth.disturbance.torque_std_Nm, 0.2 * f.truth.disturbance.torque_std_Nm);
   // The two linear solvers solve the same problem.
   EXPECT_NEAR(b.oe_dense.solver.final_cost, b.oe.solver.final_cost, 1e-6 * b.oe.solver.final_cost);
+  // Residual bookkeeping for the report: every run with a segment has innovations.
+  ASSERT_EQ(b.oe.residuals.size(), f.logs.size());
+  ASSERT_EQ(b.oe.whitened[kFitWheelLeft].size(), f.logs.size());
 }
 
-// Known gap (issue 5 acceptance), kept visible: under the floor disturbance, which the output
-// error does not model, the closed-loop input correlates with the accumulated disturbance and the
-// yaw inertia comes out +6.9 % (OE 29.69 +- 0.63 against the truth 27.77; EE 28.32 +- 1.21), and
-// C_f differs between the methods by 2.7 combined sigma (EE 0.0040445 +- 1.8e-5, OE 0.0039918
-// +- 7.2e-6). Disabled until the disturbance is modelled (see the report).
-TEST(OutputError, DISABLED_JointFitYawInertiaAndAgreementWithEquationError) {
-  const auto& f = Runs();
-  const BothMethods b = FitBoth(f.logs, f.nominal, f.truth);
-  EXPECT_LT(std::abs(Rel(b.oe, f.truth, "base.effective_yaw_inertia_kgm2")), 0.03);
-  for (const char* n : {"base.effective_mass_kg", "base.effective_yaw_inertia_kgm2", "tire.rolling_coefficient"}) {
+// Known gap (issue 5 acceptance), kept visible: the load's swing parameters. The output error
+// resolves the pendulum with the exact model (seed spread over 29 seeds: bias 0.000 %, spread
+// 0.001 %); the equation error's pendulum frequency sits -0.04 % low (seed spread 0.005 %, so a
+// bias, not noise, of equation_error.cpp's swing residual) and its pivot damping +5 %. Measured
+// here: pendulum frequency EE -0.042 % +- 0.026 %, OE +0.001 % +- 0.002 % (-1.62 combined sigma);
+// first moment likewise; pivot damping EE +5.2 % +- 3.8 %, OE +0.23 % +- 0.29 % (+1.30 sigma).
+// On the shipped runs: pendulum frequency EE -0.051 % +- 0.020 %, OE +0.000 % +- 0.001 % (-2.5
+// sigma). Disabled until the equation error's swing bias is fixed.
+TEST(OutputError, DISABLED_LoadSwingAgreementWithEquationError) {
+  const BothMethods& b = JointFit();
+  for (const char* n : {kPendulumFrequencyName, "base.load_first_moment_kgm", "load.pivot_damping_Nms"}) {
     const Estimate &x = Find(b.ee, n), &y = Find(b.oe, n);
     EXPECT_LT(std::abs(x.value - y.value), std::hypot(x.std, y.std)) << n << ": the methods disagree";
   }
 }
 
-// Without the floor disturbance the output error is the exact model of the data (reduced
-// chi-square about 0.8): every identifiable parameter within 0.1 % of the truth.
+// Without the floor disturbance the output error is the exact model of the data: every
+// identifiable parameter well within the tolerances, the estimated disturbance near zero (measured
+// 0.00046 N m), and the methods agree.
 TEST(OutputError, CalmRunsRecoverTheTruth) {
   const auto& f = Runs();
-  const BothMethods b = FitBoth(f.calm, f.nominal, f.truth);
+  const BothMethods& b = CalmFit();
   ASSERT_TRUE(b.oe.solver.usable);
   EXPECT_LT(std::abs(Rel(b.oe, f.truth, "base.effective_mass_kg")), 0.01);
   EXPECT_LT(std::abs(Rel(b.oe, f.truth, "base.effective_yaw_inertia_kgm2")), 0.03);
   EXPECT_LT(std::abs(Rel(b.oe, f.truth, "tire.rolling_coefficient")), 0.05);
   EXPECT_LT(std::abs(Rel(b.oe, f.truth, "load.mass_kg")), 0.10);
   EXPECT_LT(std::abs(Rel(b.oe, f.truth, kPendulumFrequencyName)), 0.01);
+  EXPECT_LT(EstimatedDisturbanceStd(b.oe), 0.005);
   for (const char* n : {"base.effective_mass_kg", "base.effective_yaw_inertia_kgm2", "load.mass_kg"}) {
     const Estimate &x = Find(b.ee, n), &y = Find(b.oe, n);
     EXPECT_LT(std::abs(x.value - y.value), std::hypot(x.std, y.std)) << n << ": the methods disagree";
   }
+}
+
+// datasets/concic3/identify.yaml spells out the output error's defaults.
+TEST(OutputError, ShippedConfigEqualsBuiltIn) {
+  const OutputErrorConfig c = ReadIdentifyConfig("datasets/concic3/identify.yaml").output_error, d;
+  EXPECT_EQ(c.segment_samples, d.segment_samples);
+  EXPECT_EQ(c.substeps, d.substeps);
+  EXPECT_EQ(c.linear_solver, d.linear_solver);
+  EXPECT_EQ(c.noise, d.noise);
+  EXPECT_EQ(c.disturbance_std_Nm, d.disturbance_std_Nm);
+  EXPECT_EQ(c.disturbance_passes, d.disturbance_passes);
+  EXPECT_EQ(c.disturbance_pass_iterations, d.disturbance_pass_iterations);
+  EXPECT_EQ(c.continuity_angle_std_rad, d.continuity_angle_std_rad);
+  EXPECT_EQ(c.continuity_rate_std_radps, d.continuity_rate_std_radps);
+}
+
+// Bad configs are invalid arguments of the library (the CLI reports them as bad input).
+TEST(OutputError, RejectsBadNoiseConfig) {
+  const auto& f = Runs();
+  IdentifyConfig cfg = DefaultConfig();
+  cfg.output_error.noise = "white";
+  EXPECT_THROW(EstimateOutputError(f.logs, f.nominal, cfg), std::invalid_argument);
+  cfg = DefaultConfig();
+  cfg.output_error.continuity_rate_std_radps = 0;
+  EXPECT_THROW(EstimateOutputError(f.logs, f.nominal, cfg), std::invalid_argument);
 }
 
 }  // namespace

@@ -28,7 +28,7 @@ constexpr const char* kManifest = "tests/data/bad/MANIFEST.csv";
 
 struct Case {
   std::string file;     // relative to the project root
-  std::string command;  // wmrid arguments with {file} and {out}, or reader:<name>
+  std::string command;  // wmrid arguments with {file}, {out} and {dir}, or reader:<name>
   std::string where;    // line | key | file: what the message must locate besides the file
   std::string expect;   // substring of the message
   int manifest_line = 0;
@@ -112,7 +112,8 @@ TEST_P(BadInput, ExitTwoNamedAndNoOutput) {
   if (c.command.rfind("reader:", 0) == 0) return RunReader(c);
   const fs::path dir = test::ScratchDir("bad_" + fs::path(c.file).filename().string());
   const std::string out = (dir / "out.csv").string();
-  const auto r = test::RunWmrid(Replace(Replace(c.command, "{file}", c.file), "{out}", out));
+  const std::string args = Replace(Replace(c.command, "{file}", c.file), "{out}", out);
+  const auto r = test::RunWmrid(Replace(args, "{dir}", dir.string()));
   EXPECT_EQ(r.status, 2) << c.file << "\n" << r.err;
   ExpectLocated(c, r.err);
   EXPECT_TRUE(fs::is_empty(dir)) << "output left behind for " << c.file;

@@ -47,7 +47,9 @@ TEST(FuzzRegressions, EveryFolderNamesATarget) {
   for (const char* root : {"fuzz/corpus", "fuzz/regressions"}) {
     ASSERT_TRUE(fs::is_directory(root)) << root << " (tests run from the project root)";
     for (const auto& e : fs::directory_iterator(root)) {
-      if (e.is_directory()) EXPECT_TRUE(names.count(e.path().filename().string())) << e.path();
+      if (e.is_directory()) {
+        EXPECT_TRUE(names.count(e.path().filename().string())) << e.path();
+      }
     }
   }
 }

@@ -65,8 +65,8 @@ struct AmplifierFit {
   std::vector<std::string> warnings;
 };
 
-// Throws InputError (naming the file, and the line where one point is to blame) when the data
-// cannot be fitted: all points clamped, fewer unsaturated points than coefficients. Returns false
+// Throws InputError (naming the file and the column current_A as the key) when the data cannot
+// be fitted: all points clamped, fewer unsaturated points than coefficients. Returns false
 // with *why when the solver or the covariance fails (no usable result).
 bool FitAmplifier(const AmplifierData& data, const AmplifierFitOptions& options, AmplifierFit* out,
                   std::string* why);

@@ -66,8 +66,8 @@ struct NoloadFit {
   std::vector<std::string> warnings;
 };
 
-// Throws InputError when a direction present in the data has fewer points than coefficients (or
-// too few distinct speeds), or no direction can be fitted. Points at w = 0 exactly are left out
+// Throws InputError (the column wheel_speed_radps as the key) when a direction present in the data
+// has fewer points than coefficients (or too few distinct speeds), or no direction can be fitted. Points at w = 0 exactly are left out
 // with a warning (a stalled wheel is not on the no-load curve). Returns false with *why when the
 // solver or covariance fails.
 bool FitNoload(const NoloadData& data, const NoloadFitOptions& options, NoloadFit* out, std::string* why);

@@ -9,8 +9,10 @@
 namespace wmrid {
 
 // Reads `path` (JSON when `json`, else YAML), strips a UTF-8 BOM, supplies the YAML directive when
-// it is missing, rejects first the shapes that hang the parser (NUL bytes, content after a "---"
-// marker on its line) and turns every parser failure into an InputError naming the file and, when
+// it is missing, rejects first, with their line and column, the shapes the parser hangs on or
+// misreads (NUL bytes; in YAML anything after the end of the top-level collection: a line
+// indented less than the document's first, content after "---" on its line or after "...", a
+// second document) and turns every parser failure into an InputError naming the file and, when
 // OpenCV reports one, the line. On return `fs` is open.
 void OpenStructuredFile(const std::string& path, bool json, cv::FileStorage* fs);
 

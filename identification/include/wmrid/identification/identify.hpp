@@ -23,8 +23,11 @@
 // taken over a span of s periods, (theta_{k+s} - 2 theta_k + theta_{k-s}) / (s T)^2, the hat
 // average of theta_ddot over [t_{k-s}, t_{k+s}], and matched against the same hat average of
 // the held current, sum_m w_m I_{k+m}, w_m = (s - |m + 1/2|) / s^2, m = -s .. s-1 (s = 1: the mean
-// of the two held currents). The quantization noise falls as 1/s^2, its bias as 1/s^4; the state
-// terms (friction, no-load current) are still taken at t_k, an O((s T)^2) approximation.
+// of the two held currents). The quantization noise falls as 1/s^2, its bias as 1/s^4. The state
+// terms (friction, no-load current) take the wheel rates hat-averaged over the same window (s = 1:
+// the central difference), an O((s T)^2) approximation; rates over one period would carry their
+// quantization into the friction regressors (measured at 100 Hz, s = 30: yaw inertia 61 instead of
+// 27.8 kg m^2).
 // The swing keeps s = 1 (its signal is large against its quantization).
 //
 // Residual form of the wheels. The issue's form, current - InverseDynamics(measured u_dot), regresses
@@ -99,12 +102,17 @@ struct SolverConfig {
   std::string linear_solver = "dense_qr";  // equation error: dense_qr | dense_normal_cholesky
 };
 
+// Output error with multiple shooting (output_error.hpp explains each field's role).
 struct OutputErrorConfig {
   int segment_samples = 10;                // control periods per shooting segment
-  int substeps = 2;                        // fixed RK4 steps per control period
+  int substeps = 1;                        // fixed RK4 steps per control period (4x in held segments)
   std::string linear_solver = "sparse_schur";  // sparse_schur | sparse_normal_cholesky | dense_qr | dense_schur
-  double continuity_angle_std_rad = 1e-4;  // weights of the continuity defects
-  double continuity_rate_std_radps = 5e-3;
+  std::string noise = "process";           // process: floor torque as process noise | measurement: quantization only
+  double disturbance_std_Nm = 0.01;        // process: start value of the estimated floor-torque std per wheel [N m]
+  int disturbance_passes = 2;              // process: re-estimations of that std from the residuals (0: keep the start)
+  int disturbance_pass_iterations = 1;     // process: solver iterations before each re-estimation
+  double continuity_angle_std_rad = 1e-5;  // defect std beyond the modelled disturbance (measurement: all of it)
+  double continuity_rate_std_radps = 1e-4;
 };
 
 struct IdentifyConfig {
@@ -122,7 +130,7 @@ struct IdentifyConfig {
   int wheel_difference_span = 3;           // s: wheel accelerations over [k - s, k + s] (see above)
   bool acceleration_form = true;           // wheel residual in rad/s^2 from ForwardDynamics (see above)
   SolverConfig solver;
-  OutputErrorConfig output_error;          // read and validated; the estimator is not written yet
+  OutputErrorConfig output_error;          // output_error.hpp
 };
 
 // The default: the identifiable set of DESIGN.md §3 (datasets/concic3/identify.yaml says the same).
@@ -248,6 +256,6 @@ Simulation SimulateLoggedInput(const RunLog& log, const RobotConfig& params);
 // r[0] = 1). With white residuals about 95 % of r[1..] lie within +-1.96 / sqrt(n).
 std::vector<double> Autocorrelation(const std::vector<double>& residual, int max_lag, int* used = nullptr);
 
-// Not yet implemented (issue 5): output error with multiple shooting.
+// Output error with multiple shooting: output_error.hpp.
 
 }  // namespace wmrid::id

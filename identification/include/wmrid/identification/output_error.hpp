@@ -1,4 +1,5 @@
-// Output-error estimation with multiple shooting (issue 5, DESIGN.md §2, §9).
+// Output-error estimation with multiple shooting (issue 5, DESIGN.md §2, §9), the floor
+// disturbance treated as process noise.
 //
 // Each run is cut into shooting segments of up to K = output_error.segment_samples control periods.
 // Segment j starts at row a_j with its own free initial state
@@ -6,35 +7,110 @@
 // and is simulated period by period under the logged input, the held amplifier current of each
 // period (I_k = clamp(g V_k + o) from the calibrated line, or the logged read-back, by config),
 // with output_error.substeps RK4 steps per period (models/integrators.hpp, ForwardDynamics).
-// Residuals of segment j (one Ceres block over the shared parameters x, s_j and s_{j+1}):
-//   encoder angles  (theta_sim(t_k) - theta_meas_k - q/2) / (q / sqrt 12)     rows a_j .. a_j+K-1
-//   swing angle     likewise with the swing encoder's count q_s
-//   continuity      (x_sim(t_{a_j+K}) - s_{j+1}) / sigma: angles by continuity_angle_std_rad,
-//                   wheel rates (u1 -+ b u6)/r and u7 by continuity_rate_std_radps
+// Raw residuals of segment j (one Ceres block over the shared parameters x, s_j and s_{j+1}), in
+// time order:
+//   measured rows  theta_sim(t_k) - (theta_meas_k + q/2) per wheel, likewise the swing (count q_s),
+//                  rows a_j .. a_j+K-1
+//   defects        x_sim(t_{a_j+K}) - s_{j+1}: the angles, the wheel rates (u1 -+ b u6)/r and u7
 // (the encoder floors to whole counts, so the mid-count is theta_meas + q/2). The last segment of a
-// stretch measures its end row as well and has no continuity residuals.
+// stretch measures its end row as well and has no defects.
+//
+// Weights (output_error.noise: process, the default). The residual vector r_j is weighted by its
+// covariance, W r_j with W = L^-1, C_j = L L' (Cholesky, in the time order above):
+//   C_j = D + sigma_d^2 G Q0 G'
+// D: the quantization q^2/12 on the measured rows; continuity_angle_std_rad^2 and
+// continuity_rate_std_radps^2 on the defects (what the model misses beyond the disturbance, e.g.
+// the integration error). G: the sensitivity of r_j to the floor torque of each wheel in each
+// period, the model's linearisation along the simulated segment (Jets through IntegrateHeld and
+// DriveInput's disturbance torques), at the start and again at each re-estimation. Q0: the torque's
+// Gauss-Markov correlation, phi^|k - l| with phi = exp(-T / tau), tau the correlation time of the
+// --params file (disturbance.correlation_time_s), the torque held over each period as the plant
+// holds it (SegmentCovarianceMatchesMonteCarlo checks sigma_d^2 G Q0 G' against the plant's draws).
+// Why: the floor torque is process noise, and the controllers react to it, so the logged input
+// correlates with the disturbance accumulated in the residual. Weighted by the measurement noise
+// alone (noise: measurement, the former method, with hard-ish continuity 1e-4 rad, 5e-3 rad/s) the
+// fit is an output-error fit of a closed-loop system, which is biased (Ljung, System
+// Identification, 2nd ed. 1999, ch. 13, identification in closed loop). With C_j, the whitened residuals are the innovations of the
+// segment's measurements given the earlier ones: for a noise linear in the disturbance that is the
+// exact Gaussian likelihood of the segment given s_j also in closed loop (each factor conditions on
+// the past, which fixes the past inputs), and the fit is a weak-constraint smoother (states at the
+// segment boundaries, the disturbance within a segment marginalised) rather than an output error.
+// Left out: the torque's correlation across a segment boundary (phi = 0.135 at 10 Hz and 0.05 s).
+//
+// Disturbance level. sigma_d is not known (nominal.yaml says 0). It starts at disturbance_std_Nm;
+// after disturbance_pass_iterations solver iterations it is re-estimated from the residuals of the
+// moving segments (the held ones do not see it): the sigma_d at which sum_j r_j' C_j^-1 r_j equals
+// their degrees of freedom (residuals minus free state components), with G re-linearised at that
+// solution; disturbance_passes times, then the last solve runs to convergence. The sequence is in
+// the warnings (shipped runs: 0.01 -> 0.0336 -> 0.0294 N m; the truth's is 0.03).
 //
 // Which rows: a period is "moving" when both wheels roll faster than min_contact_speed_mps (from
 // encoder first differences) over it and its two neighbours; moving stretches are cut into
 // segments (the smooth friction is stiff near rest, so standing-still stretches are skipped). With
 // a logged swing, stretches where neither encoder changes are "held" segments: the vehicle is at
-// rest (stiction, as the plant holds it) and only the load swings, SwingAcceleration(p, m, 0, 0);
-// their wheel states are constant and only the swing is measured. A stretch's tail shorter than 3
-// periods joins the segment before it (a stretch shorter than 3 periods is dropped).
+// rest (stiction, as the plant holds it: the floor torque moves nothing, G = 0) and only the load
+// swings, SwingAcceleration(p, m, 0, 0); their wheel states are constant and only the swing is
+// measured. They take 4 x substeps RK4 steps (cheap: the swing equation alone): a long swing
+// release resolves the pendulum frequency to 1e-5, and with 2 steps per 0.1 s the RK4 phase error
+// alone moved it by +0.003 % (2.7 sigma) on the shipped runs; 4 steps: +0.000 %. Moving segments
+// take 1 step per period: 1 and 2 steps gave the same estimates to every printed digit on the test
+// runs without disturbance (all within 0.01 %), and within 0.02 sigma on the shipped runs.
+// A stretch's tail shorter than 3 periods joins the segment before it (a stretch shorter than 3
+// periods is dropped).
 //
 // Unknowns: x (the named-parameter table of the equation error, its bounds and priors) and one
 // state block per segment (the unused components, zeta and u7 without a load, the wheel states of
-// a held segment, are held constant by a SubsetManifold). The Jacobian is block sparse (segment
-// blocks + the shared x), the Schur complement eliminates the segment states: SPARSE_SCHUR through
-// SuiteSparse by default (output_error.linear_solver).
+// a held segment, are held constant by a SubsetManifold). The cost's Jacobians are forward-mode
+// Jets of 16 columns per pass over (x, s_j) (one pass for the default 7 parameters), the next
+// state's analytic. The Jacobian is block sparse (segment blocks + the shared x); the Schur
+// solvers eliminate an independent set of segment states. Linear solver (output_error.linear_solver),
+// measured on the shipped runs (13 runs, 431 segments, 2 586 state + 7 parameter unknowns; the same
+// 4 iterations and final cost 4377.14 with all four), medians of 3, wall time on 2 cores under a
+// load average of about 7 (other builds), Ceres' total and linear-solver time summed over the solves:
+//   `wmrid_bench_identification --calibration cal.yaml --benchmark_filter=BM_OutputErrorShipped
+//    --benchmark_repetitions=3`
+//   SPARSE_SCHUR (default)   5.16 s   Ceres 4.11 s   linear solver 0.021 s
+//   SPARSE_NORMAL_CHOLESKY   5.61 s   Ceres 4.50 s   linear solver 0.010 s
+//   DENSE_SCHUR              5.29 s   Ceres 4.28 s   linear solver 0.14 s
+//   DENSE_QR                 71.1 s   Ceres 69.7 s   linear solver 59.5 s (one run)
+// The Jacobians (the simulation in Jets) are over 95 % of the solve, so the sparse solvers tie within
+// the machine's noise; SPARSE_SCHUR had the lowest total in both series measured (the other:
+// 6.55, 7.30, 6.88 s). The whole output error (linearisations, covariance included) takes 3.2 s
+// of CPU on the shipped runs (median of 3, the process's user + system time less the equation
+// error's), 5.3 s of wall time on that loaded machine.
 //
 // Covariance of x: ceres::Covariance (SPARSE_QR, SuiteSparse) of the whole problem, which
 // marginalises the segment states, scaled by the reduced chi-square 2 cost / (m - n) when it
-// exceeds 1: the floor disturbance is not modelled, so the angle residuals carry more than the
-// quantization (the factor is reported in the warnings). The identifiability loop of the
-// equation error is not run here; AssembleEstimates still flags large relative σ.
+// exceeds 1 (it is 0.92 on the shipped runs, so it is not). The identifiability loop of the
+// equation error is not run here; AssembleEstimates still flags large relative sigma.
+//
+// Measured, default config (K = 10), equation_error.cpp of this build for the comparison.
+// Test runs of tests/identification/runs.hpp over 29 seeds (`wmrid_bench_identification --seeds 30
+// --method output-error`: seeds 1000, 1010, ..., 1290; 1040 fails in both methods' parameter
+// file, the load mass 3 sigma low making I1E = J - F^2 / m_E, J held, negative): bias (spread)
+// [sigma / spread, 95 % coverage]
+//   effective mass +0.04 % (0.19 %) [1.02, 97 %]    yaw inertia -0.55 % (3.3 %) [0.80, 93 %]
+//   C_f +0.07 % (0.71 %) [0.89, 90 %]               D_f -0.31 % (3.4 %) [0.94, 93 %]
+//   load mass -0.31 % (1.9 %) [1.09, 97 %]          pendulum frequency 0.000 % (0.001 %) [1.40, 97 %]
+//   disturbance std 0.0295 +- 0.0008 N m (truth 0.03); the equation error's yaw inertia +1.7 %
+//   (3.5 %) [0.77, 76 %]; the methods agree within their combined sigma in 93-100 % of the seeds
+//   except on the swing (the equation error's pendulum frequency sits -0.04 % low, spread 0.005 %).
+// The former method (noise: measurement, continuity 1e-4 rad and 5e-3 rad/s, 2 substeps), 11 seeds:
+//   yaw inertia +3.2 % (5.1 %) [0.39, 45 %], effective mass [0.23, 0 %], C_f [0.24, 18 %].
+// On the seed-100 runs, soft diagonal continuity weights from the disturbance's effect over a
+// segment (K = 10: 2e-3 rad, 4.5e-3 rad/s) and shorter segments (K = 5: 7e-4 rad, 3e-3 rad/s;
+// K = 3: 4e-4 rad, 2.4e-3 rad/s) left the yaw inertia at +7.0, +8.1, +7.8 % (hard-ish: +6.9 %):
+// the disturbance inside a segment, not only at its end, carries the bias. K = 20 and K = 10 give
+// the same estimates seed by seed (the differences' sd 0.01-0.1 % of the truth; 19 seeds).
+// Shipped runs (one joint fit): effective mass -0.17 %, yaw inertia +1.02 % +- 1.21 %, C_f -0.38 %,
+// load mass +0.11 %, pendulum frequency +0.000 % +- 0.001 %, disturbance std 0.0294 N m; against
+// the equation error within 0.2 combined sigma on mass, C_f, D_f and load mass, -1.16 sigma on the
+// yaw inertia (EE -0.94 %), -2.5 sigma on the pendulum frequency. The shipped runs regenerated with
+// 10 other seed sets (same presets, controllers, plant): yaw inertia OE +0.47 % (1.45 %) [0.85],
+// EE -0.36 % (1.27 %), within the combined sigma in 8 of 10, the other parameters in 10 of 10.
 #pragma once
 
+#include <Eigen/Core>
 #include <vector>
 
 #include "wmrid/datasets/params_io.hpp"
@@ -74,16 +150,29 @@ ShootingRun MakeShootingRun(const RunLog& log, const RobotConfig& reference, con
 Eigen::Matrix<double, 6, 1> InitialSegmentState(const ShootingRun& run, const ShootingSegment& seg,
                                                 const RobotParams<double>& p);
 
+// The covariance of one segment's raw residuals (measured rows, then the defects) at parameters x
+// and initial state s0 for a floor-torque std per wheel and its correlation time (see above).
+Eigen::MatrixXd SegmentResidualCovariance(const ParamTable& table, const double* x, const ShootingRun& run,
+                                          const ShootingSegment& seg, const double* s0, const OutputErrorConfig& config,
+                                          double disturbance_std_Nm, double correlation_time_s);
+
 // The residual block of one segment: parameter blocks x (table->num_estimated()), s_j (6) and,
-// with seg.has_next, s_{j+1} (6). Pointers must outlive the cost function.
+// with seg.has_next, s_{j+1} (6); residuals W * raw with W = `whitening` (the inverse Cholesky
+// factor of SegmentResidualCovariance, lower triangular), or without it the measurement-noise
+// weights. Pointers must outlive the cost function.
 ceres::CostFunction* MakeOutputErrorCost(const ParamTable* table, const ShootingRun* run, const ShootingSegment* seg,
-                                         const OutputErrorConfig* config);
+                                         const OutputErrorConfig* config, const Eigen::MatrixXd* whitening = nullptr);
 
 // Joint output-error estimate over the logs. Starts from `start` (an equation-error result; its
 // dropped, not-identifiable parameters stay fixed at their values) or from the config/--params.
-// result.solver reports the solve alone (time_s = Ceres' total time, iterations, costs, solver).
-// Throws InputError for bad logs (ConditionRuns' checks), NotIdentifiable without a usable segment
-// or with a failed solve or a rank-deficient covariance.
+// result.solver reports the solves (time_s = Ceres' total time summed over them, iterations, the
+// first initial and the last final cost); result.residuals holds per run and row the angle
+// residuals simulated - measured [rad] (left, right, swing; NaN where no segment measures the row)
+// and result.whitened the segments' innovations in the same layout; the warnings say the segments,
+// the estimated disturbance std and where the time went. Throws std::invalid_argument for a bad
+// output_error config, InputError for bad logs (ConditionRuns' checks), NotIdentifiable without a
+// usable segment, with a failed solve, a rank-deficient covariance or a parameter file outside
+// the schema domains.
 IdentifyResult EstimateOutputError(const std::vector<RunLog>& logs, const RobotConfig& reference,
                                    const IdentifyConfig& config, const IdentifyResult* start = nullptr);
 

@@ -1,0 +1,39 @@
+%YAML:1.0
+---
+# Default config of `wmrid identify` (issue 5; the same as wmrid::id::DefaultConfig()).
+description: "identifiable set of DESIGN.md section 3: base combinations, tire friction, load"
+# Each parameter: a scalar schema name of DESIGN.md section 3 or a base.* combination;
+# status free | fixed | prior; value: start (free), held value (fixed) or prior mean; std: prior sigma.
+# Not listed: held at the --params (+ --calibration) value. K_t, amplifier lines and no-load
+# curves come from the calibration file: the currents cannot separate K_t from the masses.
+parameters:
+  - { name: base.effective_mass_kg, status: free }
+  - { name: base.effective_yaw_inertia_kgm2, status: free }
+  - { name: tire.rolling_coefficient, status: free }
+  - { name: tire.speed_coefficient_s_per_m, status: free }
+  - { name: load.mass_kg, status: free }
+  - { name: base.load_first_moment_kgm, status: free }
+  - { name: load.pivot_damping_Nms, status: free }
+  # The load's equation is homogeneous in (F, J, c): only F/J (the pendulum frequency) and c/J are
+  # excited, so J is held at its --params value.
+  - { name: base.load_swing_inertia_kgm2, status: fixed }
+  # A weighed mass would enter as a prior, e.g.
+  # - { name: body.mass_kg, status: prior, value: 123.8, std: 1.0 }
+# How a base value is spread over the physical parameters of the written file:
+# scale: m_D, m_w, I2w by one factor (M11), then I3D, I1w by one factor (M22); body: the body absorbs it.
+distribution: scale
+# dac: I = clamp(g V + o) from the calibrated line; readback: the logged current
+current: dac
+# acceleration (ForwardDynamics) | current (InverseDynamics)
+residual_form: acceleration
+# wheel accelerations by second differences over +-3 periods
+wheel_difference_span: 3
+# wheel rows used only while every wheel rolls faster than this
+min_contact_speed_mps: 0.01
+# AR order of an optional whitening pass (0: none); rows of the sandwich covariance's flat-top kernel
+noise: { ar_order: 0, hac_lags: 12 }
+# none | huber | cauchy (scale in whitened units)
+robust_loss: { type: none, scale: 3.0 }
+identifiability: { max_relative_std: 0.10, weak_relative_std: 0.03 }
+chunk_samples: 50
+solver: { max_iterations: 50, threads: 2, linear_solver: dense_qr }

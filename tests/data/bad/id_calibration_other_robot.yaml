@@ -1,0 +1,7 @@
+%YAML:1.0
+---
+# a calibration file of another robot given to `wmrid identify --calibration`
+robot: "pioneer3dx"
+drive:
+  left:
+    torque_constant_Nm_per_A: 0.0198

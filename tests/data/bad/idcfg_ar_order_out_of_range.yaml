@@ -1,0 +1,3 @@
+parameters:
+  - { name: base.effective_mass_kg, status: free }
+noise: { ar_order: 20 }

@@ -1,0 +1,2 @@
+parameters:
+  - { name: base.effective_mass_kg, status: estimated }

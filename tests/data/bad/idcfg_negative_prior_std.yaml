@@ -1,0 +1,2 @@
+parameters:
+  - { name: body.mass_kg, status: prior, value: 123.8, std: -1.0 }

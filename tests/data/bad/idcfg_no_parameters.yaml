@@ -1,0 +1,2 @@
+# every parameter held: nothing to identify
+parameters: []

@@ -1,0 +1,3 @@
+parameters:
+  - { name: base.effective_mass_kg }
+current: tachometer

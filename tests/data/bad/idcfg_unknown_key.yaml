@@ -1,0 +1,3 @@
+parameters:
+  - { name: base.effective_mass_kg, status: free }
+solver: { max_iter: 20 }
