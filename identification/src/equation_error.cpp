@@ -199,7 +199,7 @@ std::vector<ConditionedRun> ConditionRuns(const std::vector<RunLog>& logs, const
     }
     const int n = static_cast<int>(log.size());
     if (n < kMinRows)
-      throw InputError(log.path, 0, 0, "", "too short: " + std::to_string(n) + " samples, at least " +
+      throw InputError(log.path, 0, 0, "t_s", "too short: " + std::to_string(n) + " samples, at least " +
                                                std::to_string(kMinRows) + " are needed for the differences");
     if (log.load_present && !log.has_swing())
       throw InputError(log.path, 0, 0, "swing_rad", "load_present is set but the log has no swing_rad column");
@@ -229,7 +229,7 @@ std::vector<ConditionedRun> ConditionRuns(const std::vector<RunLog>& logs, const
     c.first_row = std::max(sp + 1, 2);
     c.end_row = n - c.first_row;
     if (c.end_row <= c.first_row)
-      throw InputError(log.path, 0, 0, "", "too short: " + std::to_string(n) + " samples for a difference span of " +
+      throw InputError(log.path, 0, 0, "t_s", "too short: " + std::to_string(n) + " samples for a difference span of " +
                                                std::to_string(sp));
     const double hs = sp * T;
     for (std::size_t j = 1; j + 1 < un; ++j) {
