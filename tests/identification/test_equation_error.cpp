@@ -23,14 +23,7 @@ const Estimate& Find(const IdentifyResult& r, const std::string& name) {
   throw std::runtime_error("no estimate " + name);
 }
 
-double TruthOf(const RobotConfig& truth, const std::string& name) {
-  RobotParams<double> p = truth.physical;
-  p.load.present = true;
-  if (name == kPendulumFrequencyName) return LoadPendulumFrequency(p);
-  double v = NAN;
-  ValueOf(p, name, &v);
-  return v;
-}
+double TruthOf(const RobotConfig& truth, const std::string& name) { return test::TruthValue(truth, name); }
 
 void Print(const IdentifyResult& r, const RobotConfig& truth) {
   for (const auto* list : {&r.parameters, &r.base})

@@ -14,6 +14,7 @@
 #include <random>
 
 #include "runs.hpp"
+#include "spread.hpp"
 #include "wmrid/identification/identify.hpp"
 #include "wmrid/identification/output_error.hpp"
 #include "wmrid/models/integrators.hpp"
@@ -270,14 +271,7 @@ const Estimate& Find(const IdentifyResult& r, const std::string& name) {
   throw std::runtime_error("no estimate " + name);
 }
 
-double TruthOf(const RobotConfig& truth, const std::string& name) {
-  RobotParams<double> p = truth.physical;
-  p.load.present = true;
-  if (name == kPendulumFrequencyName) return LoadPendulumFrequency(p);
-  double v = NAN;
-  ValueOf(p, name, &v);
-  return v;
-}
+double TruthOf(const RobotConfig& truth, const std::string& name) { return test::TruthValue(truth, name); }
 
 struct BothMethods {
   IdentifyResult ee, oe, oe_dense;
