@@ -106,6 +106,14 @@ TEST(OutputError, SegmentsSkipStandingStill) {
   EXPECT_THROW(EstimateOutputError({test::MakeStill(f.truth, 7)}, f.nominal, cfg), NotIdentifiable);
 }
 
+// The first moving segment with a successor on a run with the load (every term of the model).
+const ShootingSegment* MovingLoadSegmentWithSuccessor(const std::vector<ShootingSegment>& segs,
+                                                      const std::vector<RunLog>& logs) {
+  for (const auto& s : segs)
+    if (!s.held && s.has_next && logs[static_cast<std::size_t>(s.run)].load_present) return &s;
+  return nullptr;
+}
+
 // The cost's Jacobians (forward-mode Jets over the parameters and the initial state, the next
 // state's analytic) against central differences of the double evaluation (h = 1e-7 max(|v|, 1e-2)),
 // for a moving segment with a successor on a run with the load (every term of the model), with the
@@ -115,12 +123,7 @@ void CheckSegmentJacobians(bool process) {
   const IdentifyConfig cfg = DefaultConfig();
   const ParamTable table(f.nominal.physical, cfg.parameters, cfg.distribution);
   const auto segs = MakeSegments(f.logs, f.nominal, cfg);
-  const ShootingSegment* seg = nullptr;
-  for (const auto& s : segs)
-    if (!s.held && s.has_next && f.logs[static_cast<std::size_t>(s.run)].load_present) {
-      seg = &s;
-      break;
-    }
+  const ShootingSegment* seg = MovingLoadSegmentWithSuccessor(segs, f.logs);
   ASSERT_NE(seg, nullptr);
   const ShootingRun run = MakeShootingRun(f.logs[static_cast<std::size_t>(seg->run)], f.nominal, cfg);
   std::vector<double> x = table.InitialValues();
@@ -202,12 +205,7 @@ TEST(OutputError, SegmentCovarianceMatchesMonteCarlo) {
   const IdentifyConfig cfg = DefaultConfig();
   const ParamTable table(f.nominal.physical, cfg.parameters, cfg.distribution);
   const auto segs = MakeSegments(f.logs, f.nominal, cfg);
-  const ShootingSegment* seg = nullptr;
-  for (const auto& s : segs)
-    if (!s.held && s.has_next && f.logs[static_cast<std::size_t>(s.run)].load_present) {
-      seg = &s;
-      break;
-    }
+  const ShootingSegment* seg = MovingLoadSegmentWithSuccessor(segs, f.logs);
   ASSERT_NE(seg, nullptr);
   const ShootingRun run = MakeShootingRun(f.logs[static_cast<std::size_t>(seg->run)], f.nominal, cfg);
   const std::vector<double> x = table.InitialValues();
