@@ -436,6 +436,7 @@ void RunIdentify(const IdentifyArgs& a) {
     s["method"] = res.solver.method;
     s["linear_solver"] = res.solver.linear_solver;
     s["termination"] = res.solver.termination;
+    if (!res.solver.estimator.empty()) s["estimator"] = res.solver.estimator;
     s["usable"] = res.solver.usable;
     s["iterations"] = res.solver.iterations;
     s["residuals"] = res.solver.residuals;
@@ -502,6 +503,7 @@ void RunIdentify(const IdentifyArgs& a) {
      << res.solver.iterations << " iterations, " << res.solver.residuals << " residuals, cost "
      << Num(res.solver.initial_cost) << " -> " << Num(res.solver.final_cost) << ", " << Num(res.solver.time_s, 3)
      << " s\n";
+  if (!res.solver.estimator.empty()) tx << "estimator: " << res.solver.estimator << "\n";
 
   // Figures are rendered before anything is written, so a plotting failure leaves no output.
   std::vector<std::pair<std::string, plot::Figure>> figures;

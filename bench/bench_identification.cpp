@@ -1,7 +1,8 @@
 // Speed and honesty of the equation-error and output-error identification (issue 5).
 //   ./build/bench/wmrid_bench_identification --calibration cal.yaml --benchmark_repetitions=5
 //       (add --benchmark_report_aggregates_only=true for medians only)
-//     BM_EquationErrorShipped: one joint fit over every datasets/concic3/runs/*.csv (target <= 100 ms)
+//     BM_EquationErrorShipped: one joint fit over every datasets/concic3/runs/*.csv (target <= 100 ms);
+//       wall time and the CPU time of the whole process (Ceres evaluates on solver.threads threads)
 //     BM_EquationErrorLong/<seconds>: a synthetic open-loop log at 100 Hz, 6 .. 60 min (target: 1 h
 //       <= 5 s, <= 1 GB resident; the max RSS is reported as a counter)
 //     BM_OutputErrorShipped/<solver>: the output error over the same runs from the equation-error
@@ -75,7 +76,7 @@ void BM_EquationErrorShipped(benchmark::State& state) {
   }
   state.counters["runs"] = static_cast<double>(logs.size());
 }
-BENCHMARK(BM_EquationErrorShipped)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EquationErrorShipped)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 // A "<label> <seconds> s" figure from the output error's summary warning (Ceres' timings).
 double WarningSeconds(const wmrid::id::IdentifyResult& r, const std::string& label) {
@@ -128,10 +129,15 @@ const LongLog& Long() {
     out.plant.control.period_s = 0.01;
     const int n = 360000;
     std::vector<double> vl(n), vr(n);
+    // A forward and a turning command, each of two incommensurate sines: the wheels roll most of
+    // the time (the former design, 2.5 V sines per wheel, crawled against friction 87 % of the time
+    // with a wheel under 5 cm/s, where the equation error uses no rows).
     for (int k = 0; k < n; ++k) {
       const double t = 0.01 * k;
-      vl[static_cast<std::size_t>(k)] = 2.5 * std::sin(2 * M_PI * t / 23.0) + 1.0 * std::sin(2 * M_PI * t / 4.1);
-      vr[static_cast<std::size_t>(k)] = 2.5 * std::sin(2 * M_PI * t / 23.0 + 0.6) + 1.0 * std::sin(2 * M_PI * t / 3.3);
+      const double forward = 4.0 * std::sin(2 * M_PI * t / 23.0) + 1.5 * std::sin(2 * M_PI * t / 5.3);
+      const double turn = 2.5 * std::sin(2 * M_PI * t / 7.7) + 1.0 * std::sin(2 * M_PI * t / 2.9);
+      vl[static_cast<std::size_t>(k)] = forward - turn;
+      vr[static_cast<std::size_t>(k)] = forward + turn;
     }
     wmrid::ReplayController ctrl(vl, vr);
     wmrid::RunOptions o;
@@ -159,16 +165,19 @@ void BM_EquationErrorLong(benchmark::State& state) {
   cfg.wheel_difference_span = 30;  // the same +-0.3 s stencil as 3 periods at 10 Hz
   cfg.chunk_samples = 500;
   double yaw = 0;
+  int rows = 0;
   for (auto _ : state) {
     const auto runs = wmrid::id::ConditionRuns({log}, ref, cfg);
     const auto r = wmrid::id::EstimateEquationError(runs, ref, cfg);
     yaw = r.base[1].value;
+    rows = runs[0].used_wheel;
   }
   state.counters["samples"] = static_cast<double>(n);
   state.counters["yaw_inertia"] = yaw;
+  state.counters["rows_used"] = static_cast<double>(rows);
   state.counters["max_rss_MiB"] = MaxRssMiB();
 }
-BENCHMARK(BM_EquationErrorLong)->Arg(360)->Arg(900)->Arg(1800)->Arg(3600)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_EquationErrorLong)->Arg(360)->Arg(900)->Arg(1800)->Arg(3600)->Unit(benchmark::kMillisecond)->Iterations(1)->MeasureProcessCPUTime()->UseRealTime();
 
 // Both methods on the seeds of SeedSpread (the output error from each seed's equation-error
 // estimate): per estimated parameter the bias, spread, reported sigma and coverage of each, and how

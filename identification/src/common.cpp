@@ -3,6 +3,8 @@
 #include <cmath>
 #include <iomanip>
 #include <map>
+#include <set>
+#include <stdexcept>
 #include <sstream>
 
 #include <ceres/normal_prior.h>
@@ -61,24 +63,6 @@ void AddBoundsAndPriors(const ParamTable& table, double* x, ceres::Problem* prob
 
 namespace {
 
-// J'J of the columns of parameter block x from the Jacobian of every residual block.
-Eigen::MatrixXd Fisher(ceres::Problem* problem, double* x, int n) {
-  ceres::Problem::EvaluateOptions eo;
-  eo.parameter_blocks = {x};
-  eo.apply_loss_function = true;
-  ceres::CRSMatrix J;
-  double cost = 0;
-  problem->Evaluate(eo, &cost, nullptr, nullptr, &J);
-  Eigen::MatrixXd F = Eigen::MatrixXd::Zero(n, n);
-  Eigen::VectorXd row(n);
-  for (int r = 0; r < J.num_rows; ++r) {
-    row.setZero();
-    for (int k = J.rows[static_cast<std::size_t>(r)]; k < J.rows[static_cast<std::size_t>(r) + 1]; ++k)
-      row[J.cols[static_cast<std::size_t>(k)]] = J.values[static_cast<std::size_t>(k)];
-    F.selfadjointView<Eigen::Lower>().rankUpdate(row);
-  }
-  return F.selfadjointView<Eigen::Lower>();
-}
 
 std::string Direction(const Eigen::VectorXd& v, const std::vector<std::string>& names, double rel_std) {
   std::ostringstream os;
@@ -205,47 +189,77 @@ bool ParameterCovariance(ceres::Problem* problem, const double* x, int n, int th
   return cov->allFinite();
 }
 
-Information ComputeInformation(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks,
-                               const std::vector<BlockLayout>& layout, double* x, int n, int lags) {
-  Information info;
-  info.fisher = Fisher(problem, x, n);
-  if (lags <= 0) {
-    info.meat = info.fisher;
-    return info;
-  }
+ceres::CRSMatrix OrderedJacobian(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks, double* x,
+                                 std::vector<double>* residuals) {
+  std::vector<ceres::ResidualBlockId> all, order(blocks);
+  problem->GetResidualBlocks(&all);
+  const std::set<ceres::ResidualBlockId> data(blocks.begin(), blocks.end());
+  for (ceres::ResidualBlockId b : all)
+    if (data.count(b) == 0) order.push_back(b);
   ceres::Problem::EvaluateOptions eo;
   eo.parameter_blocks = {x};
-  eo.residual_blocks = blocks;
+  eo.residual_blocks = order;
   eo.apply_loss_function = true;
   double cost = 0;
-  std::vector<double> res;
   ceres::CRSMatrix J;
-  problem->Evaluate(eo, &cost, &res, nullptr, &J);
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n), S = Eigen::MatrixXd::Zero(n, n);
-  // Score terms g_k of one run by row k, in two series: the wheels, g_k = sum over both wheel
-  // channels of J_kc' r_kc (the channels of one row share the floor disturbance through the
-  // coupled mass matrix, so their cross-covariances count as much as the autocovariances), and
-  // the swing.
+  problem->Evaluate(eo, &cost, residuals, nullptr, &J);
+  return J;
+}
+
+namespace {
+
+void CrsRow(const ceres::CRSMatrix& J, int i, Eigen::VectorXd* row) {
+  row->setZero();
+  for (int q = J.rows[static_cast<std::size_t>(i)]; q < J.rows[static_cast<std::size_t>(i) + 1]; ++q)
+    (*row)[J.cols[static_cast<std::size_t>(q)]] = J.values[static_cast<std::size_t>(q)];
+}
+
+}  // namespace
+
+Information ComputeInformation(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks,
+                               const std::vector<BlockLayout>& layout, double* x, int n, int lags,
+                               const ceres::CRSMatrix* instruments) {
+  std::vector<double> res;
+  const ceres::CRSMatrix J = OrderedJacobian(problem, blocks, x, &res);
+  if (instruments && instruments->num_rows != J.num_rows)
+    throw std::logic_error("ComputeInformation: the instruments do not have the rows of the problem");
+  Information info;
+  info.fisher = Eigen::MatrixXd::Zero(n, n);
+  Eigen::MatrixXd white = Eigen::MatrixXd::Zero(n, n), prior = Eigen::MatrixXd::Zero(n, n);
+  // Score terms g_k = z_k r_k of one run by row k (z: the instrument row, J's own without
+  // instruments), in two series: the wheels, the sum over both wheel channels of the row (the
+  // channels of one row share the floor disturbance through the coupled mass matrix, so their
+  // cross-covariances count as much as the autocovariances), and the swing.
   std::map<std::pair<int, int>, std::map<int, Eigen::VectorXd>> series;
-  Eigen::VectorXd row(n);
+  Eigen::VectorXd jrow(n), zrow(n);
   int offset = 0;
   for (const BlockLayout& bl : layout) {
     for (int k = bl.a; k < bl.b; ++k) {
       for (int c = 0; c < bl.channels; ++c) {
         const int i = offset + (k - bl.a) * bl.channels + c;
-        row.setZero();
-        for (int q = J.rows[static_cast<std::size_t>(i)]; q < J.rows[static_cast<std::size_t>(i) + 1]; ++q)
-          row[J.cols[static_cast<std::size_t>(q)]] = J.values[static_cast<std::size_t>(q)];
-        A.selfadjointView<Eigen::Lower>().rankUpdate(row);
+        CrsRow(J, i, &jrow);
+        if (instruments) CrsRow(*instruments, i, &zrow); else zrow = jrow;
+        info.fisher.noalias() += zrow * jrow.transpose();
+        white.noalias() += zrow * zrow.transpose();
         const double r = res[static_cast<std::size_t>(i)];
         if (r == 0) continue;
         auto [it, fresh] = series[{bl.run, c < 2 ? 0 : 1}].try_emplace(k, Eigen::VectorXd::Zero(n));
-        it->second += row * r;
+        it->second += zrow * r;
       }
     }
     offset += (bl.b - bl.a) * bl.channels;
   }
-  A = A.selfadjointView<Eigen::Lower>();
+  // The remaining rows are the priors': their own instruments, no autocorrelation.
+  for (int i = offset; i < J.num_rows; ++i) {
+    CrsRow(J, i, &jrow);
+    prior.noalias() += jrow * jrow.transpose();
+  }
+  info.fisher += prior;
+  if (!instruments) info.fisher = (info.fisher + info.fisher.transpose()) / 2;  // J'J, symmetric to round-off
+  if (lags <= 0) {
+    info.meat = white + prior;
+    return info;
+  }
   // Kernels. Wheels: flat top (trapezoid), which keeps the autocovariances of the stencils' moving
   // average (2 s + 1 rows) whole; Bartlett weights shrink them (measured over 50 seeds: sigma /
   // spread 0.70-0.79 with Bartlett, 0.77-0.99 flat top). A flat top is not positive semi-definite
@@ -253,7 +267,7 @@ Information ComputeInformation(ceres::Problem* problem, const std::vector<ceres:
   // difference of the quantization, whose long-run variance is zero, and a flat top then estimates
   // the score's variance at round-off (measured: sigma 1/300 of the error); Bartlett errs the other
   // way (sigma / spread 3-7 for the load's first moment and pendulum frequency), the safe side.
-  Eigen::MatrixXd Sw = Eigen::MatrixXd::Zero(n, n);
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(n, n), Sw = Eigen::MatrixXd::Zero(n, n);
   for (const auto& kv : series) {
     const bool wheels = kv.first.second == 0;
     Eigen::MatrixXd& T = wheels ? Sw : S;
@@ -271,8 +285,7 @@ Information ComputeInformation(ceres::Problem* problem, const std::vector<ceres:
   }
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Sw);
   S += es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
-  // The priors' share of the information, P = F - A, is exact (no residual autocorrelation).
-  info.meat = S + (info.fisher - A);
+  info.meat = S + prior;
   return info;
 }
 

@@ -85,7 +85,7 @@ IdentifyConfig ReadIdentifyConfig(const std::string& path) {
   IdentifyConfig c = DefaultConfig();
   if (root.isNone() || root.empty()) return c;
   rd.Keys(root, "", {"parameters", "distribution", "current", "robust_loss", "noise", "min_contact_speed_mps",
-                     "identifiability", "chunk_samples", "wheel_difference_span", "residual_form", "solver", "output_error", "description"});
+                     "identifiability", "chunk_samples", "wheel_difference_span", "residual_form", "instruments", "solver", "output_error", "description"});
   if (!root["parameters"].isNone()) {
     const cv::FileNode ps = root["parameters"];
     if (!ps.isSeq()) rd.Fail("parameters", "expected a list of {name, status[, value, std]}");
@@ -144,6 +144,14 @@ IdentifyConfig ReadIdentifyConfig(const std::string& path) {
     c.wheel_difference_span = rd.Int(root["wheel_difference_span"], "wheel_difference_span", 1, 50);
   if (!root["residual_form"].isNone())
     c.acceleration_form = rd.OneOf(root["residual_form"], "residual_form", {"acceleration", "current"}) == "acceleration";
+  if (!root["instruments"].isNone()) {
+    const cv::FileNode n = root["instruments"];
+    rd.Keys(n, "instruments", {"type", "iterations"});
+    if (!n["type"].isNone())
+      c.instruments = rd.OneOf(n["type"], "instruments.type", {"reference", "none"}) == "reference" ? Instruments::kReference
+                                                                                              : Instruments::kNone;
+    if (!n["iterations"].isNone()) c.instrument_iterations = rd.Int(n["iterations"], "instruments.iterations", 1, 100);
+  }
   if (!root["solver"].isNone()) {
     const cv::FileNode n = root["solver"];
     rd.Keys(n, "solver", {"max_iterations", "threads", "function_tolerance", "gradient_tolerance",

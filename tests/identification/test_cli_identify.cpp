@@ -334,18 +334,24 @@ TEST_F(CliIdentify, OutputErrorOnShippedRunsMeetsIssue5) {
     EXPECT_TRUE(MethodsAgree(json, name)) << name << ": the methods disagree";
 }
 
-// Known gap (issue 5: "both methods agree within their sigma"), kept visible. On the shipped runs,
-// with equation_error.cpp as of this build: yaw inertia EE -0.94 % +- 1.18 %, OE +1.02 % +- 1.21 %,
-// -1.16 combined sigma (with the equation error the issue's note quotes, -0.54 %: -0.92 sigma);
-// pendulum frequency EE -0.051 % +- 0.020 %, OE +0.000 % +- 0.001 %, -2.5 sigma (the equation
-// error's swing bias, see test_output_error.cpp). Over 10 regenerations of the shipped runs with
-// other seeds (same presets, controllers and plant) the yaw inertia agreed within the combined sigma
-// in 8 of 10: EE bias -0.36 % (spread 1.27 %), OE +0.47 % (spread 1.45 %), sd of the difference
-// 0.85 %, so the criterion is marginal for the yaw inertia, not met on this realisation.
-TEST_F(CliIdentify, DISABLED_OutputErrorOnShippedRunsYawAndSwingAgreement) {
+// The yaw inertia: with least squares alone the equation error leaned with the closed loop (-0.94 %
+// +- 1.18 % against the output error's +1.02 % +- 1.21 %: -1.16 combined sigma); with the
+// instrumental-variables refinement of the default config, measured: EE +0.26 % +- 1.59 %, OE
+// +1.02 %, +0.38 combined sigma.
+TEST_F(CliIdentify, OutputErrorOnShippedRunsAgreesOnTheYawInertia) {
   const std::string json = ShippedOutputErrorJson();
   ASSERT_FALSE(json.empty());
-  for (const char* name : {"base.effective_yaw_inertia_kgm2", "base.load_pendulum_frequency_radps"})
+  EXPECT_TRUE(MethodsAgree(json, "base.effective_yaw_inertia_kgm2")) << "the methods disagree";
+}
+
+// Known gap (issue 5: "both methods agree within their sigma"), kept visible: the swing. On the
+// shipped runs, measured: pendulum frequency EE -0.051 % +- 0.020 %, OE +0.000 % +- 0.001 %, -2.5
+// combined sigma; load first moment EE -0.10 % +- 0.04 %, -2.5 sigma (the equation error's swing
+// bias, see test_output_error.cpp).
+TEST_F(CliIdentify, DISABLED_OutputErrorOnShippedRunsSwingAgreement) {
+  const std::string json = ShippedOutputErrorJson();
+  ASSERT_FALSE(json.empty());
+  for (const char* name : {"base.load_pendulum_frequency_radps", "base.load_first_moment_kgm"})
     EXPECT_TRUE(MethodsAgree(json, name)) << name << ": the methods disagree";
 }
 

@@ -142,12 +142,30 @@ TEST(EquationError, GradientCheck) {
   ceres::NumericDiffOptions nd;
   ceres::GradientChecker checker(f.get(), static_cast<const std::vector<const ceres::Manifold*>*>(nullptr), nd);
   ceres::GradientChecker::ProbeResults res;
-  EXPECT_TRUE(checker.Probe(blocks, 1e-6, &res)) << res.error_log;
+  checker.Probe(blocks, 1e-6, &res);
+  // Entry by entry to 1e-6 relative, with a floor of 1e-12 of the column's largest entry: where the
+  // load hangs still for a few samples, the pivot damping's derivatives are zero to round-off
+  // (1e-18 against central differences' 1e-16) and a purely relative check of them is noise.
+  ASSERT_EQ(res.jacobians.size(), 1u);
+  const ceres::Matrix& Ja = res.jacobians[0];
+  const ceres::Matrix& Jn = res.numeric_jacobians[0];
+  int bad = 0;
+  for (int c = 0; c < Ja.cols(); ++c) {
+    const double floor = 1e-12 * Jn.col(c).cwiseAbs().maxCoeff();
+    for (int r = 0; r < Ja.rows(); ++r) {
+      const double a = Ja(r, c), b = Jn(r, c);
+      if (std::abs(a - b) > 1e-6 * std::max(std::abs(a), std::abs(b)) + floor) {
+        ADD_FAILURE() << "residual " << r << ", parameter " << c << ": autodiff " << a << ", central differences " << b;
+        ++bad;
+      }
+    }
+  }
+  EXPECT_EQ(bad, 0) << res.error_log;
   // Double and Jet agree: the residuals of the autodiff cost equal the double evaluation.
   std::vector<double> out(static_cast<std::size_t>(f->num_residuals()));
   ASSERT_TRUE(f->Evaluate(blocks, out.data(), nullptr));
   const RawResiduals raw = EvaluateRaw(table, x, runs[0]);
-  // Row 40 has no usable history before it inside the block? It has: history comes from rows < a.
+  // The block's first row has its AR history from rows before the block.
   EXPECT_TRUE(std::isfinite(out[0]));
   EXPECT_TRUE(std::isfinite(raw.left[40]));
 }
@@ -187,6 +205,29 @@ TEST(IdentifyConfig, ShippedDefaultEqualsBuiltIn) {
   EXPECT_EQ(c.wheel_difference_span, d.wheel_difference_span);
   EXPECT_EQ(c.acceleration_form, d.acceleration_form);
   EXPECT_EQ(c.ar_order, d.ar_order);
+  EXPECT_EQ(c.hac_lags, d.hac_lags);
+  EXPECT_EQ(c.instruments, d.instruments);
+  EXPECT_EQ(c.instrument_iterations, d.instrument_iterations);
+}
+
+// The instruments key: "none" gives least squares alone, and the report says which estimator ran.
+TEST(IdentifyConfig, InstrumentsNoneIsLeastSquares) {
+  const std::string path = ::testing::TempDir() + "/instruments_none.yaml";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs("%YAML:1.0\n---\ninstruments: { type: none }\n", f);
+    std::fclose(f);
+  }
+  const IdentifyConfig c = ReadIdentifyConfig(path);
+  EXPECT_EQ(c.instruments, Instruments::kNone);
+  const RobotConfig truth = test::Truth(), nominal = test::Nominal();
+  const std::vector<RunLog> logs = test::JointRuns(truth, nominal, 100);
+  const IdentifyResult ls = EstimateEquationError(ConditionRuns(logs, nominal, c), nominal, c);
+  const IdentifyResult iv = EstimateEquationError(ConditionRuns(logs, nominal, DefaultConfig()), nominal, DefaultConfig());
+  EXPECT_EQ(ls.solver.estimator, "least squares");
+  EXPECT_EQ(iv.solver.estimator.rfind("instrumental variables", 0), 0u) << iv.solver.estimator;
+  EXPECT_NE(Find(ls, "base.effective_yaw_inertia_kgm2").value, Find(iv, "base.effective_yaw_inertia_kgm2").value);
 }
 
 TEST(IdentifyConfig, UnknownParameterNamesFileAndKey) {
@@ -214,15 +255,17 @@ TEST(ConditionRuns, RejectsOtherRobotAndPeriod) {
 }  // namespace wmrid::id
 
 // Issue 5 acceptance, reduced to 10 seeds (the 50-seed version: `wmrid_bench_identification
-// --seeds 50`). Measured over 50 seeds (sigma / spread, coverage of the 95 % intervals):
-//   effective mass 0.88, 92 %; yaw inertia 0.79, 78 %; C_f 0.84, 84 %; D_f 0.79, 88 %;
-//   load mass 0.88, 90 %; load first moment 5.1, 100 %; pivot damping 3.6, 100 %;
+// --seeds 50`). Measured over 50 seeds (sigma / spread, coverage of the 95 % intervals), with the
+// instrumental-variables refinement of the default config:
+//   effective mass 0.83, 88 %; yaw inertia 0.79, 84 %; C_f 0.85, 84 %; D_f 0.79, 86 %;
+//   load mass 0.84, 92 %; load first moment 5.1, 100 %; pivot damping 3.5, 100 %;
 //   pendulum frequency 5.1, 100 %.
-// The wheel-driven parameters meet "sigma within 30 % of the spread" (asserted here); the yaw
-// inertia's coverage falls short of 85 % because the closed-loop fit is biased by about half a
-// spread (+1.9 %, identify.hpp), and the swing's parameters are reported 3.6-5x too wide (the
-// swing residual is a second difference of the quantization, see ComputeInformation): both are
-// recorded by DISABLED_SeedSpreadMeetsIssueFiveForEveryParameter.
+// The wheel-driven parameters meet "sigma within 30 % of the spread" (asserted here). Their
+// coverage is 84-92 %: the sigma are about 20 % small, and least squares alone (instruments: none)
+// left the yaw inertia biased by +1.8 % (half a spread, coverage 78 %; 100 seeds: +2.4 %, 74 %),
+// which the instruments remove (100 seeds: +0.02 %, 83 %). The swing's parameters are reported
+// 3.5-5x too wide (the swing residual is a second difference of the quantization, see
+// ComputeInformation): both are recorded by DISABLED_SeedSpreadMeetsIssueFiveForEveryParameter.
 namespace wmrid::id {
 namespace {
 
@@ -249,6 +292,36 @@ TEST(EquationError, SeedSpreadMatchesReportedSigmaOfWheelParameters) {
     EXPECT_GE(r.Coverage(), 0.7) << r.name;
   }
   EXPECT_EQ(checked, 5);
+}
+
+// The closed loop's lean (identify.hpp): the same 10 seeds by least squares alone. Per seed the
+// least-squares yaw inertia lies above the instrumental one (paired: the mean difference is more than
+// 3 of its standard errors), and the instrumental mean is within 2 standard errors of the truth.
+TEST(EquationError, InstrumentsRemoveTheClosedLoopLeanOfTheYawInertia) {
+  std::vector<std::string> failures, ls_failures;
+  const auto& iv_rows = TenSeeds(&failures);
+  IdentifyConfig ls = DefaultConfig();
+  ls.instruments = Instruments::kNone;
+  const auto ls_rows = test::SeedSpread(1000, 10, ls, &ls_failures);
+  ASSERT_TRUE(failures.empty() && ls_failures.empty());
+  auto yaw = [](const std::vector<test::SpreadRow>& rows) {
+    for (const auto& r : rows)
+      if (r.name == "base.effective_yaw_inertia_kgm2") return r;
+    throw std::runtime_error("no yaw inertia row");
+  };
+  const test::SpreadRow a = yaw(iv_rows), b = yaw(ls_rows);
+  ASSERT_EQ(a.values.size(), 10u);
+  ASSERT_EQ(b.values.size(), 10u);
+  std::vector<double> d;
+  for (std::size_t i = 0; i < 10; ++i) d.push_back(b.values[i] - a.values[i]);
+  double m = 0, v = 0;
+  for (double x : d) m += x / 10;
+  for (double x : d) v += (x - m) * (x - m) / 9;
+  const double se_d = std::sqrt(v / 10), se_iv = a.Spread() / std::sqrt(10.0);
+  std::printf("  yaw inertia, truth %.4f: instrumental mean %.4f (se %.4f), least squares %.4f; paired difference "
+              "%.4f (se %.4f)\n", a.truth, a.Mean(), se_iv, b.Mean(), m, se_d);
+  EXPECT_GT(m, 3 * se_d);
+  EXPECT_LT(std::abs(a.Mean() - a.truth), 2 * se_iv);
 }
 
 // The issue's criterion for every estimated parameter: fails (see above).

@@ -348,7 +348,7 @@ TEST(OutputError, JointFitWithinToleranceAndAgreesWithEquationError) {
   EXPECT_LT(std::abs(Rel(b.oe, f.truth, "load.mass_kg")), 0.10);
   EXPECT_LT(std::abs(Rel(b.oe, f.truth, kPendulumFrequencyName)), 0.01);
   for (const char* n : {"base.effective_mass_kg", "base.effective_yaw_inertia_kgm2", "tire.rolling_coefficient",
-                        "tire.speed_coefficient_s_per_m", "load.mass_kg"}) {
+                        "tire.speed_coefficient_s_per_m", "load.mass_kg", "load.pivot_damping_Nms"}) {
     const Estimate &x = Find(b.ee, n), &y = Find(b.oe, n);
     EXPECT_LT(std::abs(x.value - y.value), std::hypot(x.std, y.std)) << n << ": the methods disagree";
   }
@@ -364,14 +364,15 @@ TEST(OutputError, JointFitWithinToleranceAndAgreesWithEquationError) {
 // Known gap (issue 5 acceptance), kept visible: the load's swing parameters. The output error
 // resolves the pendulum with the exact model (seed spread over 29 seeds: bias 0.000 %, spread
 // 0.001 %); the equation error's pendulum frequency sits -0.04 % low (seed spread 0.005 %, so a
-// bias, not noise, of equation_error.cpp's swing residual) and its pivot damping +5 %. Measured
-// here: pendulum frequency EE -0.042 % +- 0.026 %, OE +0.001 % +- 0.002 % (-1.62 combined sigma);
-// first moment likewise; pivot damping EE +5.2 % +- 3.8 %, OE +0.23 % +- 0.29 % (+1.30 sigma).
-// On the shipped runs: pendulum frequency EE -0.051 % +- 0.020 %, OE +0.000 % +- 0.001 % (-2.5
-// sigma). Disabled until the equation error's swing bias is fixed.
+// bias, not noise, of equation_error.cpp's swing residual). Measured here: pendulum frequency EE
+// -0.04 % +- 0.026 %, OE +0.00 % +- 0.002 % (-1.61 combined sigma); first moment likewise. The pivot
+// damping agrees since its rate is a five-point difference (EE +1.39 % +- 3.7 %, OE +0.23 %: +0.31
+// sigma; with the two-point rate EE +5.2 %, +1.30 sigma). On the shipped runs: pendulum frequency
+// EE -0.051 % +- 0.020 %, OE +0.000 % +- 0.001 % (-2.5 sigma). Disabled until the equation error's
+// swing bias is fixed.
 TEST(OutputError, DISABLED_LoadSwingAgreementWithEquationError) {
   const BothMethods& b = JointFit();
-  for (const char* n : {kPendulumFrequencyName, "base.load_first_moment_kgm", "load.pivot_damping_Nms"}) {
+  for (const char* n : {kPendulumFrequencyName, "base.load_first_moment_kgm"}) {
     const Estimate &x = Find(b.ee, n), &y = Find(b.oe, n);
     EXPECT_LT(std::abs(x.value - y.value), std::hypot(x.std, y.std)) << n << ": the methods disagree";
   }

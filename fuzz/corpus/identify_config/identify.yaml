@@ -26,14 +26,31 @@ distribution: scale
 current: dac
 # acceleration (ForwardDynamics) | current (InverseDynamics)
 residual_form: acceleration
+# closed loop: reference (instrumental variables from the logs' references, after the least-squares
+# fit; logs without reference columns instrument themselves) | none (least squares only)
+instruments: { type: reference, iterations: 10 }
 # wheel accelerations by second differences over +-3 periods
 wheel_difference_span: 3
 # wheel rows used only while every wheel rolls faster than this
 min_contact_speed_mps: 0.01
 # AR order of an optional whitening pass (0: none); rows of the sandwich covariance's flat-top kernel
-noise: { ar_order: 0, hac_lags: 12 }
+noise: { ar_order: 2, hac_lags: 12 }
 # none | huber | cauchy (scale in whitened units)
 robust_loss: { type: none, scale: 3.0 }
 identifiability: { max_relative_std: 0.10, weak_relative_std: 0.03 }
 chunk_samples: 50
 solver: { max_iterations: 50, threads: 2, linear_solver: dense_qr }
+# Output error (--method output-error; identification/include/wmrid/identification/output_error.hpp):
+# shooting segments of 10 periods, 1 RK4 step per period (4 at rest), the floor disturbance as
+# process noise (its std per wheel estimated from the residuals, starting at 0.01 N m, re-estimated
+# twice after one solver iteration each), defect std beyond it 1e-5 rad and 1e-4 rad/s.
+output_error:
+  segment_samples: 10
+  substeps: 1
+  linear_solver: sparse_schur
+  noise: process
+  disturbance_std_Nm: 0.01
+  disturbance_passes: 2
+  disturbance_pass_iterations: 1
+  continuity_angle_std_rad: 1e-5
+  continuity_rate_std_radps: 1e-4

@@ -41,10 +41,19 @@
 //
 // Closed loop: the current inside the stencil's window reacts to the disturbance of the same
 // window (the controller corrects within a period), so current and residual are correlated and the
-// fit leans towards larger inertias; measured over 50 seeds of the test runs (FF + PD with stiff
-// gains): yaw inertia +1.9 % (half its spread), effective mass +0.05 %. It falls with the span
-// (s = 1: +0.5 % without whitening, against +3 % at s = 3) while the noise grows; s = 3 is the
-// default.
+// least-squares fit leans towards larger inertias; measured over 100 seeds of the test runs (FF + PD
+// with stiff gains): yaw inertia +2.4 % (0.7 of its spread; 95 % coverage 74 %), effective mass
+// +0.05 %. It falls with the span (s = 1: +0.5 % without whitening, against +3 % at s = 3) while
+// the noise grows; s = 3 is the default. The default therefore refines the least-squares estimate by
+// instrumental variables (instruments: reference): the moment equations Z'r(x) = 0 are solved by
+// Gauss-Newton steps, Z the Jacobian of the same whitened residuals computed along the logs'
+// references (reference wheel motion, the --params model's currents for it, the measured swing),
+// fixed at the least-squares estimate. The reference does not see the floor disturbance, so Z is
+// uncorrelated with the residual; a run without reference columns is its own instrument (least
+// squares for it). Measured over the same 100 seeds: yaw inertia +0.02 %, coverage 83 %; the
+// covariance is the instrumental sandwich G^-1 M G^-T, G = Z'J, M the HAC covariance of the scores
+// z_k r_k (below). A straight line's reference excites no turning, so its runs carry no weight
+// for the yaw inertia here (the shipped runs' yaw sigma grows from 0.33 to 0.44 kg m^2).
 //
 // Noise and covariance (so that the sigma mean something). A first pass weights the residuals by
 // the noise propagated from the encoder quantization through the second difference (and the
@@ -115,6 +124,10 @@ struct OutputErrorConfig {
   double continuity_rate_std_radps = 1e-4;
 };
 
+// Instruments of the equation error's closed-loop refinement: none (least squares only) or the
+// Jacobian along the logs' references (runs without reference columns instrument themselves).
+enum class Instruments { kNone, kReference };
+
 struct IdentifyConfig {
   std::vector<ParamSpec> parameters;
   Distribution distribution = Distribution::kScale;
@@ -129,6 +142,8 @@ struct IdentifyConfig {
   int chunk_samples = 50;                  // samples per residual block (1 with a robust loss)
   int wheel_difference_span = 3;           // s: wheel accelerations over [k - s, k + s] (see above)
   bool acceleration_form = true;           // wheel residual in rad/s^2 from ForwardDynamics (see above)
+  Instruments instruments = Instruments::kReference;  // closed-loop refinement (see above)
+  int instrument_iterations = 10;          // Gauss-Newton steps of the instrumental-variables refinement
   SolverConfig solver;
   OutputErrorConfig output_error;          // output_error.hpp
 };
@@ -205,6 +220,7 @@ struct Estimate {
 
 struct SolverReport {
   std::string method, linear_solver, termination;
+  std::string estimator;  // equation error: "least squares" or the instrumental-variables refinement
   int iterations = 0, residuals = 0, parameters = 0, residual_blocks = 0;
   double initial_cost = 0, final_cost = 0, time_s = 0;
   bool usable = false;

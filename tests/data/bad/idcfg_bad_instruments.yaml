@@ -1,0 +1,4 @@
+%YAML:1.0
+---
+# the closed-loop refinement named wrongly
+instruments: { type: references }
