@@ -28,7 +28,7 @@ current: dac
 residual_form: acceleration
 # closed loop: reference (instrumental variables from the logs' references, after the least-squares
 # fit; logs without reference columns instrument themselves) | none (least squares only)
-instruments: { type: reference, iterations: 10 }
+instruments: { type: reference, iterations: 20 }
 # wheel accelerations by second differences over +-3 periods
 wheel_difference_span: 3
 # wheel rows used only while every wheel rolls faster than this

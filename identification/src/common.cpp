@@ -36,6 +36,10 @@ ceres::Solver::Options SolverOptions(const SolverConfig& c, ceres::LinearSolverT
   o.parameter_tolerance = c.parameter_tolerance;
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
+  // With bounds, the trust-region minimizer runs a projected line search along every step; with
+  // cubic interpolation (the default) its first trial evaluates the gradient, i.e. a whole Jacobian
+  // that the accepted step then evaluates again. Bisection needs only costs.
+  o.line_search_interpolation_type = ceres::BISECTION;
   return o;
 }
 
@@ -189,8 +193,8 @@ bool ParameterCovariance(ceres::Problem* problem, const double* x, int n, int th
   return cov->allFinite();
 }
 
-ceres::CRSMatrix OrderedJacobian(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks, double* x,
-                                 std::vector<double>* residuals) {
+void EvaluateOrdered(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks, double* x, int threads,
+                     std::vector<double>* residuals, ceres::CRSMatrix* jacobian) {
   std::vector<ceres::ResidualBlockId> all, order(blocks);
   problem->GetResidualBlocks(&all);
   const std::set<ceres::ResidualBlockId> data(blocks.begin(), blocks.end());
@@ -200,13 +204,10 @@ ceres::CRSMatrix OrderedJacobian(ceres::Problem* problem, const std::vector<cere
   eo.parameter_blocks = {x};
   eo.residual_blocks = order;
   eo.apply_loss_function = true;
+  eo.num_threads = std::max(1, threads);
   double cost = 0;
-  ceres::CRSMatrix J;
-  problem->Evaluate(eo, &cost, residuals, nullptr, &J);
-  return J;
+  problem->Evaluate(eo, &cost, residuals, nullptr, jacobian);
 }
-
-namespace {
 
 void CrsRow(const ceres::CRSMatrix& J, int i, Eigen::VectorXd* row) {
   row->setZero();
@@ -214,13 +215,18 @@ void CrsRow(const ceres::CRSMatrix& J, int i, Eigen::VectorXd* row) {
     (*row)[J.cols[static_cast<std::size_t>(q)]] = J.values[static_cast<std::size_t>(q)];
 }
 
-}  // namespace
-
 Information ComputeInformation(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks,
                                const std::vector<BlockLayout>& layout, double* x, int n, int lags,
-                               const ceres::CRSMatrix* instruments) {
+                               const ceres::CRSMatrix* instruments, int threads) {
   std::vector<double> res;
-  const ceres::CRSMatrix J = OrderedJacobian(problem, blocks, x, &res);
+  ceres::CRSMatrix J;
+  EvaluateOrdered(problem, blocks, x, threads, &res, &J);
+  return ComputeInformation(J, res, layout, n, lags, instruments);
+}
+
+Information ComputeInformation(const ceres::CRSMatrix& J, const std::vector<double>& res,
+                               const std::vector<BlockLayout>& layout, int n, int lags,
+                               const ceres::CRSMatrix* instruments) {
   if (instruments && instruments->num_rows != J.num_rows)
     throw std::logic_error("ComputeInformation: the instruments do not have the rows of the problem");
   Information info;

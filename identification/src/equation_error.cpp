@@ -53,12 +53,12 @@ void RawRows(const ParamTable& table, const T* x, const ConditionedRun& run, int
       e[1][uj - static_cast<std::size_t>(lo)] = T(run.ar[uj]) - (f[0] + b * f[1]) / r;
       if (!run.swing) continue;
     }
-    const InverseResult<T> id = InverseDynamics(p, m, ud);
     if (wheel_row && !run.acceleration_form) {
+      const InverseResult<T> id = InverseDynamics(p, m, ud);
       e[0][uj - static_cast<std::size_t>(lo)] = T(run.cur_l[uj]) - id.current_left_A;
       e[1][uj - static_cast<std::size_t>(lo)] = T(run.cur_r[uj]) - id.current_right_A;
     }
-    if (run.swing) s[static_cast<std::size_t>(j - jlo)] = id.swing_residual_Nm - M33 * T(run.a7[uj]);
+    if (run.swing) s[static_cast<std::size_t>(j - jlo)] = SwingResidual(p, m, ud) - M33 * T(run.a7[uj]);
   }
   if (!run.swing) return;
   for (int k = lo; k < hi; ++k) {
@@ -462,7 +462,11 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
     Built b1 = BuildProblem(table, runs, noise, config, x.data());
     if (b1.data_blocks.empty())
       throw NotIdentifiable("no sample is usable: the robot never moves faster than min_contact_speed_mps and no swing is logged");
-    ceres::Solver::Summary s1 = Solve(b1.problem.get(), config);
+    // Only the residuals' correlation is taken from this pass: it stops at 1e-6 relative changes.
+    IdentifyConfig loose = config;
+    loose.solver.function_tolerance = std::max(config.solver.function_tolerance, 1e-6);
+    loose.solver.parameter_tolerance = std::max(config.solver.parameter_tolerance, 1e-6);
+    ceres::Solver::Summary s1 = Solve(b1.problem.get(), loose);
     if (!s1.IsSolutionUsable()) throw NotIdentifiable("the first equation-error pass failed: " + s1.message);
     total_iterations += s1.iterations.empty() ? 0 : static_cast<int>(s1.iterations.size()) - 1;
     for (std::size_t r = 0; r < runs.size(); ++r) {
@@ -496,6 +500,12 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
   ceres::Solver::Summary s2;
   Built b2;
   detail::Information info;
+  const int threads = config.solver.threads;
+  // Jacobians at the least-squares estimate, kept for the instrumental-variables refinement: the
+  // logged runs' (J_ls) and the reference runs' (Z, when the closed-loop check made it), with the x
+  // they were evaluated at.
+  ceres::CRSMatrix J_ls, Z;
+  std::vector<double> x_at_J, x_at_Z;
   for (int round = 0;; ++round) {
     b2 = BuildProblem(table, runs, noise, config, x.data());
     if (b2.data_blocks.empty())
@@ -504,8 +514,10 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
     total_iterations += s2.iterations.empty() ? 0 : static_cast<int>(s2.iterations.size()) - 1;
     if (!s2.IsSolutionUsable()) throw NotIdentifiable("the equation-error solve failed: " + s2.message);
     Eigen::VectorXd sv;
-    info = detail::ComputeInformation(b2.problem.get(), b2.data_blocks, b2.layout, x.data(), table.num_estimated(),
-                                      config.hac_lags);
+    std::vector<double> r_ls;
+    detail::EvaluateOrdered(b2.problem.get(), b2.data_blocks, x.data(), threads, &r_ls, &J_ls);
+    x_at_J = x;
+    info = detail::ComputeInformation(J_ls, r_ls, b2.layout, table.num_estimated(), config.hac_lags);
     std::vector<std::string> fix =
         detail::Unidentifiable(info, x.data(), table, config.max_relative_std, &directions, &sv);
     res.singular_values = sv;
@@ -516,8 +528,10 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
       // corrections.
       Built br = BuildProblem(table, by_reference, noise, config, x.data());
       if (!br.data_blocks.empty()) {
-        const Eigen::MatrixXd Fr =
-            detail::ComputeInformation(br.problem.get(), br.data_blocks, br.layout, x.data(), table.num_estimated(), 0).fisher;
+        std::vector<double> r_ref;
+        detail::EvaluateOrdered(br.problem.get(), br.data_blocks, x.data(), threads, &r_ref, &Z);
+        x_at_Z = x;
+        const Eigen::MatrixXd Fr = detail::ComputeInformation(Z, r_ref, br.layout, table.num_estimated(), 0).fisher;
         const Eigen::VectorXd ref_rel = detail::MarginalRelativeStd(Fr, x.data(), table);
         const Eigen::VectorXd log_rel = detail::MarginalRelativeStd(info.fisher, x.data(), table);
         for (int j = 0; j < table.num_estimated(); ++j) {
@@ -578,8 +592,10 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
     b2.problem->SetParameterLowerBound(x.data(), jm, m_min);
     s2 = Solve(b2.problem.get(), config);
     if (!s2.IsSolutionUsable()) throw NotIdentifiable("the equation-error solve failed: " + s2.message);
-    info = detail::ComputeInformation(b2.problem.get(), b2.data_blocks, b2.layout, x.data(), table.num_estimated(),
-                                      config.hac_lags);
+    std::vector<double> r_ls;
+    detail::EvaluateOrdered(b2.problem.get(), b2.data_blocks, x.data(), threads, &r_ls, &J_ls);
+    x_at_J = x;
+    info = detail::ComputeInformation(J_ls, r_ls, b2.layout, table.num_estimated(), config.hac_lags);
   }
 
   // Covariance: ceres::Covariance (SuiteSparse) for F^-1, then the sandwich F^-1 M F^-1.
@@ -589,39 +605,42 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
   if (config.hac_lags > 0) cov = cov * info.meat * cov;
 
   // Instrumental variables (closed loop, see identify.hpp): from the least-squares estimate,
-  // Gauss-Newton steps on the moment equations Z'r(x) = 0, Z the Jacobian of the same residuals
-  // along the logs' references (fixed at the least-squares estimate): free of the floor
-  // disturbance the controller reacts to.
+  // chord (simplified Gauss-Newton) steps on the moment equations Z'r(x) = 0 with G = Z'J fixed at
+  // the least-squares estimate, Z the Jacobian of the same residuals along the logs' references
+  // (also fixed there): free of the floor disturbance the controller reacts to. The steps need
+  // residuals only; G changes by the relative size of the step, so convergence is linear and fast.
   std::string estimator = "least squares";
   if (config.instruments == Instruments::kReference && any_reference) {
-    Built br = BuildProblem(table, by_reference, noise, config, x.data());
     const int n = table.num_estimated();
-    const ceres::CRSMatrix Z = detail::OrderedJacobian(br.problem.get(), br.data_blocks, x.data(), nullptr);
+    if (x_at_Z != x) {  // not made by the closed-loop check at this x (or a table since changed)
+      Built br = BuildProblem(table, by_reference, noise, config, x.data());
+      std::vector<double> r_ref;
+      detail::EvaluateOrdered(br.problem.get(), br.data_blocks, x.data(), threads, &r_ref, &Z);
+    }
+    if (x_at_J != x) detail::EvaluateOrdered(b2.problem.get(), b2.data_blocks, x.data(), threads, nullptr, &J_ls);
+    if (J_ls.num_rows != Z.num_rows) throw std::logic_error("instruments and residuals differ in their rows");
     // Iterate on x itself (the parameter block of both problems); the least-squares estimate is kept.
     const std::vector<double> x_ls = x;
     std::vector<double>& xi = x;
     std::vector<double> r;
-    int steps = 0;
-    bool converged = false, inside = true;
-    for (; steps < config.instrument_iterations && !converged; ++steps) {
-      const ceres::CRSMatrix J = detail::OrderedJacobian(b2.problem.get(), b2.data_blocks, xi.data(), &r);
-      if (J.num_rows != Z.num_rows) throw std::logic_error("instruments and residuals differ in their rows");
-      Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n, n);
-      Eigen::VectorXd g = Eigen::VectorXd::Zero(n), zrow(n), jrow(n);
-      for (int i = 0; i < J.num_rows; ++i) {
-        zrow.setZero();
-        jrow.setZero();
-        for (int q = Z.rows[static_cast<std::size_t>(i)]; q < Z.rows[static_cast<std::size_t>(i) + 1]; ++q)
-          zrow[Z.cols[static_cast<std::size_t>(q)]] = Z.values[static_cast<std::size_t>(q)];
-        for (int q = J.rows[static_cast<std::size_t>(i)]; q < J.rows[static_cast<std::size_t>(i) + 1]; ++q)
-          jrow[J.cols[static_cast<std::size_t>(q)]] = J.values[static_cast<std::size_t>(q)];
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n, n);
+    {
+      Eigen::VectorXd zrow(n), jrow(n);
+      for (int i = 0; i < J_ls.num_rows; ++i) {
+        detail::CrsRow(Z, i, &zrow);
+        detail::CrsRow(J_ls, i, &jrow);
         G.noalias() += zrow * jrow.transpose();
-        g += zrow * r[static_cast<std::size_t>(i)];
       }
-      const Eigen::FullPivLU<Eigen::MatrixXd> lu(G);
-      if (!lu.isInvertible()) {
-        inside = false;
-        break;
+    }
+    const Eigen::FullPivLU<Eigen::MatrixXd> lu(G);
+    int steps = 0;
+    bool converged = false, inside = lu.isInvertible();
+    for (; inside && steps < config.instrument_iterations && !converged; ++steps) {
+      detail::EvaluateOrdered(b2.problem.get(), b2.data_blocks, xi.data(), threads, &r, nullptr);
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(n), zrow(n);
+      for (int i = 0; i < Z.num_rows; ++i) {
+        detail::CrsRow(Z, i, &zrow);
+        g += zrow * r[static_cast<std::size_t>(i)];
       }
       const Eigen::VectorXd dx = -lu.solve(g);
       converged = true;
@@ -631,10 +650,7 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
         const auto& e = table.entries()[static_cast<std::size_t>(table.estimated()[static_cast<std::size_t>(j)])];
         inside = inside && xi[static_cast<std::size_t>(j)] >= e.domain.lower && xi[static_cast<std::size_t>(j)] <= e.domain.upper;
       }
-      if (!inside || !std::all_of(xi.begin(), xi.end(), [](double v) { return std::isfinite(v); })) {
-        inside = false;
-        break;
-      }
+      inside = inside && std::all_of(xi.begin(), xi.end(), [](double v) { return std::isfinite(v); });
     }
     if (inside) {
       const RobotParams<double> p = table.Make<double>(xi.data(), true);
@@ -647,7 +663,7 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
     Eigen::MatrixXd iv_cov;
     if (inside) {
       const detail::Information iv = detail::ComputeInformation(b2.problem.get(), b2.data_blocks, b2.layout, xi.data(), n,
-                                                                config.hac_lags, &Z);
+                                                                config.hac_lags, &Z, threads);
       const Eigen::FullPivLU<Eigen::MatrixXd> lu(iv.fisher);
       if (lu.isInvertible()) {
         const Eigen::MatrixXd Gi = lu.inverse();
@@ -661,7 +677,7 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
     if (inside) {
       cov = (iv_cov + iv_cov.transpose()) / 2;
       os << "instrumental variables (the Jacobian along the logs' references), " << steps
-         << " Gauss-Newton steps from the least-squares estimate" << (converged ? "" : " (not converged)");
+         << " chord steps from the least-squares estimate" << (converged ? "" : " (not converged)");
       estimator = os.str();
     } else {
       os << "instrumental variables failed (instruments too weak, or a step left the parameter domains); the "

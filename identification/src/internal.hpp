@@ -33,10 +33,10 @@ struct BlockLayout {
   int run, a, b, channels;
 };
 
-// The Jacobian of parameter block x over the data blocks (in that order), then every other
-// residual block of the problem (the priors); the residuals too when asked.
-ceres::CRSMatrix OrderedJacobian(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks, double* x,
-                                 std::vector<double>* residuals);
+// Residuals (and, when asked, the Jacobian of parameter block x) over the data blocks, in that
+// order, then every other residual block of the problem (the priors), on `threads` threads.
+void EvaluateOrdered(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks, double* x, int threads,
+                     std::vector<double>* residuals, ceres::CRSMatrix* jacobian);
 
 // What the Jacobian at the solution says about the parameter block x: the Fisher information
 // F = J'J of every residual block (data and priors, with the loss applied), and the "meat" of the
@@ -44,7 +44,7 @@ ceres::CRSMatrix OrderedJacobian(ceres::Problem* problem, const std::vector<cere
 // heteroscedasticity-and-autocorrelation-consistent covariance of the score: per run, the score
 // terms g_k = sum over the channels of J_kc' r_kc of row k, and their products over `lags` rows
 // with flat-top (trapezoid) weights, clipped to positive semi-definite. lags = 0: M = F.
-// With instruments Z (rows as OrderedJacobian's, of the same problem built on instrument data):
+// With instruments Z (rows as EvaluateOrdered's, of the same problem built on instrument data):
 // "fisher" is G = Z'J over the data rows plus P (not symmetric), the scores are z_k r_k, and the
 // instrumental-variables covariance is G^-1 M G^-T (lags = 0: M = Z'Z + P).
 struct Information {
@@ -52,6 +52,13 @@ struct Information {
 };
 Information ComputeInformation(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks,
                                const std::vector<BlockLayout>& layout, double* x, int n, int lags,
+                               const ceres::CRSMatrix* instruments = nullptr, int threads = 1);
+// Row i of a CRS matrix as a dense vector of its columns.
+void CrsRow(const ceres::CRSMatrix& J, int i, Eigen::VectorXd* row);
+
+// The same from a Jacobian and residuals already evaluated (EvaluateOrdered).
+Information ComputeInformation(const ceres::CRSMatrix& J, const std::vector<double>& res,
+                               const std::vector<BlockLayout>& layout, int n, int lags,
                                const ceres::CRSMatrix* instruments = nullptr);
 
 // Marginal relative std sqrt(diag(F^-1)) / |x| of the estimated parameters (infinite along

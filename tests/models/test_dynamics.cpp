@@ -136,6 +136,18 @@ TEST(Dynamics, SwingAccelerationSolvesTheLoadEquation) {
   EXPECT_NEAR(inv.swing_residual_Nm, 0.0, 1e-12);
 }
 
+// SwingResidual is the inverse dynamics' third row on its own (the equation error's swing rows).
+TEST(Dynamics, SwingResidualIsTheInverseDynamicsThirdRow) {
+  const RobotParams<double> p = TestRobot();
+  for (double zeta : {-0.4, 0.0, 0.25})
+    for (double u7 : {-0.3, 0.2}) {
+      const Motion<double> m{zeta, Vec3<double>(0.5, -0.1, u7)};
+      const Vec3<double> ud(0.2, 0.3, -1.1);
+      EXPECT_NEAR(SwingResidual(p, m, ud), InverseDynamics(p, m, ud).swing_residual_Nm, 1e-12);
+    }
+  EXPECT_EQ(SwingResidual(TestRobot(false), Motion<double>{0.1, Vec3<double>(0.5, 0.0, 0.0)}, Vec3<double>(1, 1, 1)), 0.0);
+}
+
 TEST(Dynamics, NoLoadReducesToEq363) {
   const RobotParams<double> p = TestRobot(false);
   const double r = p.geometry.wheel_radius_m, b = p.geometry.half_track_m;

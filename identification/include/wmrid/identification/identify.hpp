@@ -46,9 +46,9 @@
 // +0.05 %. It falls with the span (s = 1: +0.5 % without whitening, against +3 % at s = 3) while
 // the noise grows; s = 3 is the default. The default therefore refines the least-squares estimate by
 // instrumental variables (instruments: reference): the moment equations Z'r(x) = 0 are solved by
-// Gauss-Newton steps, Z the Jacobian of the same whitened residuals computed along the logs'
-// references (reference wheel motion, the --params model's currents for it, the measured swing),
-// fixed at the least-squares estimate. The reference does not see the floor disturbance, so Z is
+// chord steps (G = Z'J of the least-squares estimate), Z the Jacobian of the same whitened
+// residuals computed along the logs' references (reference wheel motion, the --params model's
+// currents for it, the measured swing), fixed at the least-squares estimate. The reference does not see the floor disturbance, so Z is
 // uncorrelated with the residual; a run without reference columns is its own instrument (least
 // squares for it). Measured over the same 100 seeds: yaw inertia +0.02 %, coverage 83 %; the
 // covariance is the instrumental sandwich G^-1 M G^-T, G = Z'J, M the HAC covariance of the scores
@@ -143,7 +143,7 @@ struct IdentifyConfig {
   int wheel_difference_span = 3;           // s: wheel accelerations over [k - s, k + s] (see above)
   bool acceleration_form = true;           // wheel residual in rad/s^2 from ForwardDynamics (see above)
   Instruments instruments = Instruments::kReference;  // closed-loop refinement (see above)
-  int instrument_iterations = 10;          // Gauss-Newton steps of the instrumental-variables refinement
+  int instrument_iterations = 20;          // chord steps of the instrumental-variables refinement (at most)
   SolverConfig solver;
   OutputErrorConfig output_error;          // output_error.hpp
 };

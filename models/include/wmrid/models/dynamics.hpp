@@ -454,6 +454,16 @@ T SwingAcceleration(const RobotParams<T>& p, const Motion<T>& m, const T& u1_dot
   return rhs / M(2, 2);
 }
 
+// The load's equation as a residual, M3 u_dot - D3 - tau3 [N m] (InverseDynamics'
+// swing_residual_Nm): zero when u_dot[2] obeys it. It needs no wheel loads (the friction has no
+// third component), so the equation error's swing rows use it instead of the whole inverse.
+template <typename T>
+T SwingResidual(const RobotParams<T>& p, const Motion<T>& m, const Vec3<T>& u_dot) {
+  if (!p.load.present) return T(0);
+  const Mat3<T> M = MassMatrix(p, m.swing_rad);
+  return M(2, 0) * u_dot[0] + M(2, 1) * u_dot[1] + M(2, 2) * u_dot[2] - BiasVector(p, m)[2] - LoadForces(p, m)[2];
+}
+
 // Kinetic energy 1/2 u'Mu plus the load's potential energy m_E g (k - z cos zeta) [J].
 template <typename T>
 T MechanicalEnergy(const RobotParams<T>& p, const Motion<T>& m) {
