@@ -65,19 +65,18 @@
 // state's analytic. The Jacobian is block sparse (segment blocks + the shared x); the Schur
 // solvers eliminate an independent set of segment states. Linear solver (output_error.linear_solver),
 // measured on the shipped runs (13 runs, 431 segments, 2 586 state + 7 parameter unknowns; the same
-// 4 iterations and final cost 4377.14 with all four), medians of 3, wall time on 2 cores under a
-// load average of about 7 (other builds), Ceres' total and linear-solver time summed over the solves:
+// 4 iterations and final cost 4377.03 with all four), medians of 3, wall time on 2 cores (niced
+// fuzzers running beside), Ceres' total and linear-solver time summed over the solves:
 //   `wmrid_bench_identification --calibration cal.yaml --benchmark_filter=BM_OutputErrorShipped
 //    --benchmark_repetitions=3`
-//   SPARSE_SCHUR (default)   5.16 s   Ceres 4.11 s   linear solver 0.021 s
-//   SPARSE_NORMAL_CHOLESKY   5.61 s   Ceres 4.50 s   linear solver 0.010 s
-//   DENSE_SCHUR              5.29 s   Ceres 4.28 s   linear solver 0.14 s
-//   DENSE_QR                 71.1 s   Ceres 69.7 s   linear solver 59.5 s (one run)
+//   SPARSE_SCHUR (default)   1.28 s   Ceres 0.86 s   linear solver 0.020 s
+//   SPARSE_NORMAL_CHOLESKY   1.23 s   Ceres 0.86 s   linear solver 0.009 s
+//   DENSE_SCHUR              1.29 s   Ceres 0.89 s   linear solver 0.092 s
+//   DENSE_QR                 31.0 s   Ceres 30.4 s   linear solver 27.0 s (one run)
 // The Jacobians (the simulation in Jets) are over 95 % of the solve, so the sparse solvers tie within
-// the machine's noise; SPARSE_SCHUR had the lowest total in both series measured (the other:
-// 6.55, 7.30, 6.88 s). The whole output error (linearisations, covariance included) takes 3.2 s
-// of CPU on the shipped runs (median of 3, the process's user + system time less the equation
-// error's), 5.3 s of wall time on that loaded machine.
+// the machine's noise (sd 0.03-0.05 s); SPARSE_SCHUR had the lowest total in both series measured
+// before (5.16 / 5.61 / 5.29 s and 6.55 / 7.30 / 6.88 s, when Ceres' projected line search still
+// evaluated a Jacobian per iteration: cubic interpolation; bisection now, see SolverOptions).
 //
 // Covariance of x: ceres::Covariance (SPARSE_QR, SuiteSparse) of the whole problem, which
 // marginalises the segment states, scaled by the reduced chi-square 2 cost / (m - n) when it
@@ -92,9 +91,13 @@
 //   effective mass +0.04 % (0.19 %) [1.02, 97 %]    yaw inertia -0.55 % (3.3 %) [0.80, 93 %]
 //   C_f +0.07 % (0.71 %) [0.89, 90 %]               D_f -0.31 % (3.4 %) [0.94, 93 %]
 //   load mass -0.31 % (1.9 %) [1.09, 97 %]          pendulum frequency 0.000 % (0.001 %) [1.40, 97 %]
-//   disturbance std 0.0295 +- 0.0008 N m (truth 0.03); the equation error's yaw inertia +1.7 %
-//   (3.5 %) [0.77, 76 %]; the methods agree within their combined sigma in 93-100 % of the seeds
-//   except on the swing (the equation error's pendulum frequency sits -0.04 % low, spread 0.005 %).
+//   disturbance std 0.0295 +- 0.0008 N m (truth 0.03); the equation error's yaw inertia (least
+//   squares then) +1.7 % (3.5 %) [0.77, 76 %], with its instrumental variables now -0.64 % (3.5 %)
+//   [0.79, 86 %]; the methods agree within their combined sigma in 90-100 % of the seeds except on
+//   the load's first moment and pendulum frequency (the equation error's pendulum frequency sits
+//   -0.04 % low, spread 0.005 %). Over 50 seeds (49 fitted) the output error: sigma / spread 0.98,
+//   0.80, 0.95, 0.88, 0.98, 1.46, 1.04, 1.46 (mass, yaw, C_f, D_f, load mass, first moment, pivot
+//   damping, pendulum frequency), coverage 90-98 %.
 // The former method (noise: measurement, continuity 1e-4 rad and 5e-3 rad/s, 2 substeps), 11 seeds:
 //   yaw inertia +3.2 % (5.1 %) [0.39, 45 %], effective mass [0.23, 0 %], C_f [0.24, 18 %].
 // On the seed-100 runs, soft diagonal continuity weights from the disturbance's effect over a
