@@ -28,7 +28,16 @@
 // the central difference), an O((s T)^2) approximation; rates over one period would carry their
 // quantization into the friction regressors (measured at 100 Hz, s = 30: yaw inertia 61 instead of
 // 27.8 kg m^2).
-// The swing keeps s = 1 (its signal is large against its quantization).
+// The swing keeps s = 1 (its signal is large against its quantization), its rate a five-point
+// difference (the two-point one attenuates the pendulum's rate by 3.8 % at 10 Hz, which the pivot
+// damping absorbed: +5.2 %, now +1.4 %). Its residual is Numerov's, J D2(zeta) + (f_{k-1} + 10 f_k +
+// f_{k+1}) / 12. The swing's parameters keep a bias of many spreads, measured over 20 seeds with
+// the swing encoder changed in a copy of the datasets (first moment / pendulum frequency):
+// 256 lines (CONCIC's) -0.084 % / -0.042 %, 2560 lines -0.025 % / -0.013 %, 25600 lines -0.023 %
+// / -0.011 %. About -0.06 % of the first moment is the quantization's errors in variables (the
+// same quantized angles enter sin(zeta) and the second difference), falling with the square of the
+// resolution; the -0.023 % floor is Numerov's truncation at w T = 0.48 (for a harmonic swing
+// 12 (2 - 2 cos wT) / ((wT)^2 (10 + 2 cos wT)) = 1 - 0.020 % in w^2). The output error has neither.
 //
 // Residual form of the wheels. The form, current - InverseDynamics(measured u_dot), regresses
 // the current on the measured acceleration; under a floor disturbance d the acceleration contains
