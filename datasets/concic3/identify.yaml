@@ -26,8 +26,9 @@ distribution: scale
 current: dac
 # acceleration (ForwardDynamics) | current (InverseDynamics)
 residual_form: acceleration
-# closed loop: reference (instrumental variables from the logs' references, after the least-squares
-# fit; logs without reference columns instrument themselves) | none (least squares only)
+# reference: instrumental variables after the least-squares fit, from the logs' references (closed
+# loop) and the model's swing (the swing encoder's quantization); logs without reference columns
+# instrument their wheel rows themselves | none: least squares only
 instruments: { type: reference, iterations: 20 }
 # wheel accelerations by second differences over +-3 periods
 wheel_difference_span: 3

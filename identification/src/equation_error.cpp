@@ -26,7 +26,7 @@ template <typename T>
 void RawRows(const ParamTable& table, const T* x, const ConditionedRun& run, int lo, int hi,
              std::vector<T> e[3]) {
   const RobotParams<T> p = table.Make<T>(x, run.load);
-  const int jlo = std::max(lo - 1, run.first_row - 1), jhi = std::min(hi, run.end_row);  // model rows, inclusive
+  const int jlo = std::max(lo - 2, run.first_row - 2), jhi = std::min(hi + 1, run.end_row + 1);  // model rows, inclusive
   for (auto* v : {&e[0], &e[1], &e[2]}) v->assign(static_cast<std::size_t>(hi - lo), T(0));
   std::vector<T> s(run.swing ? static_cast<std::size_t>(jhi - jlo + 1) : 0, T(0));
   T M33(0);
@@ -64,8 +64,12 @@ void RawRows(const ParamTable& table, const T* x, const ConditionedRun& run, int
   for (int k = lo; k < hi; ++k) {
     if (!run.swing_ok[static_cast<std::size_t>(k)]) continue;
     const auto i = static_cast<std::size_t>(k - jlo);
+    // Numerov with the next term of delta^2 = T^2 D^2 (1 + delta^2 / 12 - delta^4 / 240 + ...):
+    // without it the truncation biased the first moment -0.023 % at w T = 0.48 (with it, computed
+    // for a harmonic swing: -0.002 % in w^2).
     e[2][static_cast<std::size_t>(k - lo)] =
-        M33 * T(run.a7[static_cast<std::size_t>(k)]) + (s[i - 1] + T(10) * s[i] + s[i + 1]) / T(12);
+        M33 * T(run.a7[static_cast<std::size_t>(k)]) + (s[i - 1] + T(10) * s[i] + s[i + 1]) / T(12) -
+        (s[i - 2] - T(4) * s[i - 1] + T(6) * s[i] - T(4) * s[i + 1] + s[i + 2]) / T(240);
   }
 }
 
@@ -157,6 +161,65 @@ Built BuildProblem(const ParamTable& table, const std::vector<ConditionedRun>& r
   return out;
 }
 
+// Swing rate and acceleration of rows 1 .. n-2 from the angles (identify.hpp): the rate a
+// five-point difference where the log allows it (the two-point one attenuates the pendulum's rate
+// by sin(w T) / (w T), -3.8 % at 4.8 rad/s and 10 Hz, which the pivot damping absorbed: +5.2 % over
+// 50 seeds; the five-point one -0.4 %), the acceleration the second difference.
+void SwingDifferences(const std::vector<double>& z, double T, std::vector<double>* u7, std::vector<double>* a7) {
+  const std::size_t un = z.size();
+  u7->assign(un, 0.0);
+  a7->assign(un, 0.0);
+  for (std::size_t j = 1; j + 1 < un; ++j) {
+    (*u7)[j] = j >= 2 && j + 2 < un ? (z[j - 2] - 8 * z[j - 1] + 8 * z[j + 1] - z[j + 2]) / (12 * T)
+                                    : (z[j + 1] - z[j - 1]) / (2 * T);
+    (*a7)[j] = (z[j + 1] - 2 * z[j] + z[j - 1]) / (T * T);
+  }
+}
+
+// The swing the model predicts for a run, free of the swing encoder's quantization: the load's
+// equation (SwingAcceleration) integrated by RK4 (4 steps per period) from the measured angle and
+// rate at row 2, driven by the reference's body motion where the run has one, else by the
+// measured wheel rates (the swing release: at rest). Rates and accelerations of the drive are
+// interpolated linearly between rows. The instruments of the swing rows (see
+// EstimateEquationError).
+std::vector<double> SimulatedSwing(const ConditionedRun& run, const RobotParams<double>& p) {
+  const std::size_t un = run.zeta.size();
+  const double T = run.period_s;
+  std::vector<double> u1(un), u6(un), d1(un, 0.0), d6(un, 0.0), z(un, 0.0);
+  const std::vector<double>& wl = run.has_reference() ? run.ref_wl : run.wl;
+  const std::vector<double>& wr = run.has_reference() ? run.ref_wr : run.wr;
+  for (std::size_t j = 0; j < un; ++j) BodyFromWheelRates(p, wl[j], wr[j], &u1[j], &u6[j]);
+  for (std::size_t j = 1; j + 1 < un; ++j) {
+    d1[j] = (u1[j + 1] - u1[j - 1]) / (2 * T);
+    d6[j] = (u6[j + 1] - u6[j - 1]) / (2 * T);
+  }
+  if (un < 4) return run.zeta;
+  auto lerp = [](const std::vector<double>& v, std::size_t j, double f) { return v[j] + f * (v[j + 1] - v[j]); };
+  auto accel = [&](double zeta, double rate, std::size_t j, double f) {
+    const Motion<double> m{zeta, Vec3<double>(lerp(u1, j, f), lerp(u6, j, f), rate)};
+    return SwingAcceleration(p, m, lerp(d1, j, f), lerp(d6, j, f));
+  };
+  double zeta = run.zeta[2], rate = run.u7[2];
+  z[0] = run.zeta[0];
+  z[1] = run.zeta[1];
+  z[2] = zeta;
+  constexpr int kSteps = 4;
+  const double h = T / kSteps;
+  for (std::size_t j = 2; j + 1 < un; ++j) {
+    for (int q = 0; q < kSteps; ++q) {
+      const double f0 = static_cast<double>(q) / kSteps, fh = (q + 0.5) / kSteps, f1 = (q + 1.0) / kSteps;
+      const double k1z = rate, k1r = accel(zeta, rate, j, f0);
+      const double k2z = rate + h / 2 * k1r, k2r = accel(zeta + h / 2 * k1z, k2z, j, fh);
+      const double k3z = rate + h / 2 * k2r, k3r = accel(zeta + h / 2 * k2z, k3z, j, fh);
+      const double k4z = rate + h * k3r, k4r = accel(zeta + h * k3z, k4z, j, f1);
+      zeta += h / 6 * (k1z + 2 * k2z + 2 * k3z + k4z);
+      rate += h / 6 * (k1r + 2 * k2r + 2 * k3r + k4r);
+    }
+    z[j + 1] = zeta;
+  }
+  return z;
+}
+
 double Sensitivity(const RobotParams<double>& p, double al, double ar, bool left) {
   Motion<double> m{0.0, Vec3<double>(0.3, 0.0, 0.0)};
   auto current = [&](double a_l, double a_r) {
@@ -226,25 +289,19 @@ std::vector<ConditionedRun> ConditionRuns(const std::vector<RunLog>& logs, const
     const auto& tl = log.wheel_left_rad;
     const auto& tr = log.wheel_right_rad;
     const int sp = std::max(1, config.wheel_difference_span);
-    c.first_row = std::max(sp + 1, 2);
+    c.first_row = std::max(sp + 1, 3);  // the swing residual reaches two rows either side
     c.end_row = n - c.first_row;
     if (c.end_row <= c.first_row)
       throw InputError(log.path, 0, 0, "t_s", "too short: " + std::to_string(n) + " samples for a difference span of " +
                                                std::to_string(sp));
     const double hs = sp * T;
+    if (c.swing) {
+      c.zeta = log.swing_rad;
+      SwingDifferences(c.zeta, T, &c.u7, &c.a7);
+    }
     for (std::size_t j = 1; j + 1 < un; ++j) {
       c.wl[j] = (tl[j + 1] - tl[j - 1]) / (2 * T);
       c.wr[j] = (tr[j + 1] - tr[j - 1]) / (2 * T);
-      if (c.swing) {
-        const auto& z = log.swing_rad;
-        c.zeta[j] = z[j];
-        // Fourth-order central difference where the log allows it: the two-point one attenuates
-        // the pendulum's rate by sin(w T) / (w T), -3.8 % at 4.8 rad/s and 10 Hz, which the pivot
-        // damping absorbs (measured: +5.2 % over 50 seeds); the five-point one by -0.4 %.
-        c.u7[j] = j >= 2 && j + 2 < un ? (z[j - 2] - 8 * z[j - 1] + 8 * z[j + 1] - z[j + 2]) / (12 * T)
-                                       : (z[j + 1] - z[j - 1]) / (2 * T);
-        c.a7[j] = (z[j + 1] - 2 * z[j] + z[j - 1]) / (T * T);
-      }
       const int jj = static_cast<int>(j);
       if (jj < sp || jj + sp >= n) continue;
       const auto a = static_cast<std::size_t>(jj - sp), b = static_cast<std::size_t>(jj + sp);
@@ -604,18 +661,31 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
     throw NotIdentifiable("the covariance is rank deficient at the solution");
   if (config.hac_lags > 0) cov = cov * info.meat * cov;
 
-  // Instrumental variables (closed loop, see identify.hpp): from the least-squares estimate,
-  // chord (simplified Gauss-Newton) steps on the moment equations Z'r(x) = 0 with G = Z'J fixed at
-  // the least-squares estimate, Z the Jacobian of the same residuals along the logs' references
-  // (also fixed there): free of the floor disturbance the controller reacts to. The steps need
-  // residuals only; G changes by the relative size of the step, so convergence is linear and fast.
+  // Instrumental variables (see identify.hpp): from the least-squares estimate, chord (simplified
+  // Gauss-Newton) steps on the moment equations Z'r(x) = 0 with G = Z'J fixed at the least-squares
+  // estimate, Z the Jacobian of the same residuals on instrument data (also fixed there): the logs'
+  // references for the wheels (free of the floor disturbance the controller reacts to) and the
+  // model's swing driven by them (free of the swing encoder's quantization, which otherwise enters
+  // both sides of the swing equation). The steps need residuals only; G changes by the relative
+  // size of the step, so convergence is linear and fast.
   std::string estimator = "least squares";
-  if (config.instruments == Instruments::kReference && any_reference) {
+  bool any_swing = false;
+  for (const ConditionedRun& r : runs) any_swing = any_swing || r.swing;
+  if (config.instruments == Instruments::kReference && (any_reference || any_swing)) {
     const int n = table.num_estimated();
-    if (x_at_Z != x) {  // not made by the closed-loop check at this x (or a table since changed)
-      Built br = BuildProblem(table, by_reference, noise, config, x.data());
-      std::vector<double> r_ref;
-      detail::EvaluateOrdered(br.problem.get(), br.data_blocks, x.data(), threads, &r_ref, &Z);
+    {
+      std::vector<ConditionedRun> by_instrument = by_reference;
+      const RobotParams<double> p_ls = table.Make<double>(x.data(), true);
+      for (ConditionedRun& c : by_instrument) {
+        if (!c.swing) continue;
+        RobotParams<double> p = p_ls;
+        p.load.present = true;
+        c.zeta = SimulatedSwing(c, p);
+        SwingDifferences(c.zeta, c.period_s, &c.u7, &c.a7);
+      }
+      Built bz = BuildProblem(table, by_instrument, noise, config, x.data());
+      std::vector<double> r_z;
+      detail::EvaluateOrdered(bz.problem.get(), bz.data_blocks, x.data(), threads, &r_z, &Z);
     }
     if (x_at_J != x) detail::EvaluateOrdered(b2.problem.get(), b2.data_blocks, x.data(), threads, nullptr, &J_ls);
     if (J_ls.num_rows != Z.num_rows) throw std::logic_error("instruments and residuals differ in their rows");

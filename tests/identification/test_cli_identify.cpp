@@ -344,11 +344,12 @@ TEST_F(CliIdentify, OutputErrorOnShippedRunsAgreesOnTheYawInertia) {
   EXPECT_TRUE(MethodsAgree(json, "base.effective_yaw_inertia_kgm2")) << "the methods disagree";
 }
 
-// Known gap (issue 5: "both methods agree within their sigma"), kept visible: the swing. On the
-// shipped runs, measured: pendulum frequency EE -0.051 % +- 0.020 %, OE +0.000 % +- 0.001 %, -2.5
-// combined sigma; load first moment EE -0.10 % +- 0.04 %, -2.5 sigma (the equation error's swing
-// bias, see test_output_error.cpp).
-TEST_F(CliIdentify, DISABLED_OutputErrorOnShippedRunsSwingAgreement) {
+// The swing. Least squares with the three-point Numerov residual left the pendulum frequency
+// -0.051 % +- 0.020 % (-2.5 combined sigma against the output error's +0.000 % +- 0.001 %): the
+// stencil's truncation and the swing encoder's quantization on both sides of the equation. With
+// the delta^4 term and the simulated-swing instruments, measured: first moment EE -0.011 % +-
+// 0.039 %, pendulum frequency EE -0.006 % +- 0.019 %, OE +0.000 %: -0.3 combined sigma.
+TEST_F(CliIdentify, OutputErrorOnShippedRunsAgreesOnTheSwing) {
   const std::string json = ShippedOutputErrorJson();
   ASSERT_FALSE(json.empty());
   for (const char* name : {"base.load_pendulum_frequency_radps", "base.load_first_moment_kgm"})

@@ -258,13 +258,13 @@ TEST(ConditionRuns, RejectsOtherRobotAndPeriod) {
 // --seeds 50`). Measured over 50 seeds (sigma / spread, coverage of the 95 % intervals), with the
 // instrumental-variables refinement of the default config:
 //   effective mass 0.83, 88 %; yaw inertia 0.79, 84 %; C_f 0.85, 84 %; D_f 0.79, 86 %;
-//   load mass 0.84, 92 %; load first moment 5.1, 100 %; pivot damping 3.5, 100 %;
-//   pendulum frequency 5.1, 100 %.
+//   load mass 0.84, 92 %; load first moment 4.6, 100 %; pivot damping 3.5, 100 %;
+//   pendulum frequency 4.6, 100 %.
 // The wheel-driven parameters meet "sigma within 30 % of the spread" (asserted here). Their
 // coverage is 84-92 %: the sigma are about 20 % small, and least squares alone (instruments: none)
 // left the yaw inertia biased by +1.8 % (half a spread, coverage 78 %; 100 seeds: +2.4 %, 74 %),
 // which the instruments remove (100 seeds: +0.02 %, 83 %). The swing's parameters are reported
-// 3.5-5x too wide (the swing residual is a second difference of the quantization, see
+// 3.5-4.6x too wide (the swing residual is a second difference of the quantization, see
 // ComputeInformation): both are recorded by DISABLED_SeedSpreadMeetsIssueFiveForEveryParameter.
 namespace wmrid::id {
 namespace {

@@ -361,16 +361,15 @@ TEST(OutputError, JointFitWithinToleranceAndAgreesWithEquationError) {
   ASSERT_EQ(b.oe.whitened[kFitWheelLeft].size(), f.logs.size());
 }
 
-// Known gap (issue 5 acceptance), kept visible: the load's swing parameters. The output error
-// resolves the pendulum with the exact model (seed spread over 29 seeds: bias 0.000 %, spread
-// 0.001 %); the equation error's pendulum frequency sits -0.04 % low (seed spread 0.005 %, so a
-// bias, not noise, of equation_error.cpp's swing residual). Measured here: pendulum frequency EE
-// -0.04 % +- 0.026 %, OE +0.00 % +- 0.002 % (-1.61 combined sigma); first moment likewise. The pivot
-// damping agrees since its rate is a five-point difference (EE +1.39 % +- 3.7 %, OE +0.23 %: +0.31
-// sigma; with the two-point rate EE +5.2 %, +1.30 sigma). On the shipped runs: pendulum frequency
-// EE -0.051 % +- 0.020 %, OE +0.000 % +- 0.001 % (-2.5 sigma). Disabled until the equation error's
-// swing bias is fixed.
-TEST(OutputError, DISABLED_LoadSwingAgreementWithEquationError) {
+// The load's swing parameters. The output error resolves the pendulum with the exact model (seed
+// spread over 29 seeds: bias 0.000 %, spread 0.001 %). The equation error's least squares sat
+// -0.04 % low on the pendulum frequency (seed spread 0.005 %: a bias of its swing residual, from the
+// Numerov stencil's truncation and the swing encoder's quantization, identify.hpp). With the delta^4
+// term and the simulated-swing instruments, measured here: pendulum frequency EE -0.016 % +- 0.026 %,
+// OE +0.001 % (-0.66 combined sigma); first moment likewise; pivot damping EE +1.47 %, OE +0.23 %
+// (+0.34 sigma). Over 50 seeds the methods agree on the first moment and pendulum frequency in 98 %
+// (0 % before).
+TEST(OutputError, LoadSwingAgreementWithEquationError) {
   const BothMethods& b = JointFit();
   for (const char* n : {kPendulumFrequencyName, "base.load_first_moment_kgm"}) {
     const Estimate &x = Find(b.ee, n), &y = Find(b.oe, n);

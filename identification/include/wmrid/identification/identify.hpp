@@ -30,14 +30,19 @@
 // 27.8 kg m^2).
 // The swing keeps s = 1 (its signal is large against its quantization), its rate a five-point
 // difference (the two-point one attenuates the pendulum's rate by 3.8 % at 10 Hz, which the pivot
-// damping absorbed: +5.2 %, now +1.4 %). Its residual is Numerov's, J D2(zeta) + (f_{k-1} + 10 f_k +
-// f_{k+1}) / 12. The swing's parameters keep a bias of many spreads, measured over 20 seeds with
-// the swing encoder changed in a copy of the datasets (first moment / pendulum frequency):
-// 256 lines (CONCIC's) -0.084 % / -0.042 %, 2560 lines -0.025 % / -0.013 %, 25600 lines -0.023 %
-// / -0.011 %. About -0.06 % of the first moment is the quantization's errors in variables (the
-// same quantized angles enter sin(zeta) and the second difference), falling with the square of the
-// resolution; the -0.023 % floor is Numerov's truncation at w T = 0.48 (for a harmonic swing
-// 12 (2 - 2 cos wT) / ((wT)^2 (10 + 2 cos wT)) = 1 - 0.020 % in w^2). The output error has neither.
+// damping absorbed: +5.2 %, now +1.4 %). Its residual is Numerov's with the next term,
+// J D2(zeta) - (f_{k-1} + 10 f_k + f_{k+1}) / 12 + (f_{k-2} - 4 f_{k-1} + 6 f_k - 4 f_{k+1} +
+// f_{k+2}) / 240, f = J zeta_ddot from the load's equation. Least squares on it kept a bias of many
+// spreads in the swing's parameters, measured over 20 seeds with the swing encoder changed in a copy
+// of the datasets (first moment): 256 lines (CONCIC's) -0.084 %, 2560 lines -0.025 %, 25600 lines
+// -0.023 % with the three-point Numerov residual; with the delta^4 term -0.062 % and -0.001 % (256,
+// 25600 lines). The floor was the stencil's truncation at w T = 0.48 (for a harmonic swing
+// 12 (2 - 2 cos wT) / ((wT)^2 (10 + 2 cos wT)) = 1 - 0.020 % in w^2); the rest is the quantization's
+// errors in variables (the same quantized angles enter sin(zeta) and the second difference),
+// falling with the square of the resolution. The instrumental variables (below) therefore take the
+// swing rows' instruments from the model's swing (SimulatedSwing: driven by the reference, or at
+// rest), free of the encoder: 256 lines -0.034 % over 20 seeds, -0.032 % over 50 (spread 0.011 %,
+// sigma 0.053 %); the output error has neither bias.
 //
 // Residual form of the wheels. The form, current - InverseDynamics(measured u_dot), regresses
 // the current on the measured acceleration; under a floor disturbance d the acceleration contains
@@ -57,8 +62,9 @@
 // instrumental variables (instruments: reference): the moment equations Z'r(x) = 0 are solved by
 // chord steps (G = Z'J of the least-squares estimate), Z the Jacobian of the same whitened
 // residuals computed along the logs' references (reference wheel motion, the --params model's
-// currents for it, the measured swing), fixed at the least-squares estimate. The reference does not see the floor disturbance, so Z is
-// uncorrelated with the residual; a run without reference columns is its own instrument (least
+// currents for it, the model's swing driven by that motion: see the swing above), fixed at the
+// least-squares estimate. The reference does not see the floor disturbance, so Z is uncorrelated
+// with the residual; a run without reference columns instruments its wheel rows by themselves (least
 // squares for it). Measured over the same 100 seeds: yaw inertia +0.02 %, coverage 83 %; the
 // covariance is the instrumental sandwich G^-1 M G^-T, G = Z'J, M the HAC covariance of the scores
 // z_k r_k (below). A straight line's reference excites no turning, so its runs carry no weight
@@ -133,8 +139,9 @@ struct OutputErrorConfig {
   double continuity_rate_std_radps = 1e-4;
 };
 
-// Instruments of the equation error's closed-loop refinement: none (least squares only) or the
-// Jacobian along the logs' references (runs without reference columns instrument themselves).
+// Instruments of the equation error's refinement: none (least squares only) or the Jacobian along
+// the logs' references and the model's swing (runs without reference columns instrument their
+// wheel rows themselves).
 enum class Instruments { kNone, kReference };
 
 struct IdentifyConfig {
