@@ -563,6 +563,34 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
   // they were evaluated at.
   ceres::CRSMatrix J_ls, Z;
   std::vector<double> x_at_J, x_at_Z;
+  // Fix the named parameters at their starting values (not identifiable) and go on without them.
+  auto fix_parameters = [&](const std::vector<std::string>& fix) {
+    std::vector<double> keep;
+    ParamTable next = table;
+    for (const auto& name : fix) {
+      for (const auto& e : table.entries())
+        if (e.name == name) next = next.WithFixed(name, e.value);
+      dropped.push_back(name);
+    }
+    for (int e : next.estimated()) {
+      const auto& est = table.estimated();
+      const auto it = std::find(est.begin(), est.end(), e);
+      keep.push_back(x[static_cast<std::size_t>(it - est.begin())]);
+    }
+    table = next;
+    x = keep;
+    if (table.num_estimated() == 0) {
+      std::string list;
+      for (const auto& d : directions) list += "\n  " + d;
+      throw NotIdentifiable("no estimated parameter is determined by these data:" + list);
+    }
+  };
+  Eigen::MatrixXd cov;
+  std::string estimator, bound_note;
+  // Passes: least squares with its identifiability loop, then the instrumental variables; a
+  // parameter the instruments leave undetermined is fixed and the whole fit repeated.
+  for (int pass = 0;; ++pass) {
+  bound_note.clear();
   for (int round = 0;; ++round) {
     b2 = BuildProblem(table, runs, noise, config, x.data());
     if (b2.data_blocks.empty())
@@ -604,33 +632,13 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
       }
     }
     if (fix.empty()) break;
-    // Fix the unidentifiable ones at their starting values and solve again without them.
-    std::vector<double> keep;
-    ParamTable next = table;
-    for (const auto& name : fix) {
-      for (const auto& e : table.entries())
-        if (e.name == name) next = next.WithFixed(name, e.value);
-      dropped.push_back(name);
-    }
-    for (int e : next.estimated()) {
-      const auto& est = table.estimated();
-      const auto it = std::find(est.begin(), est.end(), e);
-      keep.push_back(x[static_cast<std::size_t>(it - est.begin())]);
-    }
-    table = next;
-    x = keep;
-    if (table.num_estimated() == 0) {
-      std::string list;
-      for (const auto& d : directions) list += "\n  " + d;
-      throw NotIdentifiable("no estimated parameter is determined by these data:" + list);
-    }
+    fix_parameters(fix);
     if (round > 20) throw NotIdentifiable("identifiability analysis did not settle");
   }
 
   // A rigid load's central inertia J - F^2 / m_E is positive: with the swing inertia J held and
   // m_E, F free, an estimate below m_E = F^2 / J is impossible. Put the load's mass on that bound
   // (F moves little: it is far better determined) and solve again.
-  std::string bound_note;
   for (int attempt = 0; attempt < 3; ++attempt) {
     int jm = -1;
     for (int j = 0; j < table.num_estimated(); ++j)
@@ -656,7 +664,6 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
   }
 
   // Covariance: ceres::Covariance (SuiteSparse) for F^-1, then the sandwich F^-1 M F^-1.
-  Eigen::MatrixXd cov;
   if (!detail::ParameterCovariance(b2.problem.get(), x.data(), table.num_estimated(), config.solver.threads, &cov))
     throw NotIdentifiable("the covariance is rank deficient at the solution");
   if (config.hac_lags > 0) cov = cov * info.meat * cov;
@@ -668,7 +675,8 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
   // model's swing driven by them (free of the swing encoder's quantization, which otherwise enters
   // both sides of the swing equation). The steps need residuals only; G changes by the relative
   // size of the step, so convergence is linear and fast.
-  std::string estimator = "least squares";
+  estimator = "least squares";
+  std::vector<std::string> weak;
   bool any_swing = false;
   for (const ConditionedRun& r : runs) any_swing = any_swing || r.swing;
   if (config.instruments == Instruments::kReference && (any_reference || any_swing)) {
@@ -745,8 +753,28 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
     }
     std::ostringstream os;
     if (inside) {
+      // A parameter the instruments leave undetermined had its least-squares sigma only from the
+      // errors in variables or the closed-loop correlation they remove (measured: the load's first
+      // moment from lane changes alone, whose swing is a few encoder counts: least squares 3.79 +-
+      // 0.37 kg m, truth 8; instruments 3.5 +- 10.8): not identifiable.
+      for (int j = 0; j < n; ++j) {
+        const double rel = std::sqrt(std::max(iv_cov(j, j), 0.0)) /
+                           std::max(std::abs(xi[static_cast<std::size_t>(j)]), 1e-300);
+        const double rel_ls = std::sqrt(std::max(cov(j, j), 0.0)) /
+                              std::max(std::abs(x_ls[static_cast<std::size_t>(j)]), 1e-300);
+        if (!(rel <= config.max_relative_std)) {
+          const auto& e = table.entries()[static_cast<std::size_t>(table.estimated()[static_cast<std::size_t>(j)])];
+          std::ostringstream d;
+          d.precision(2);
+          d << e.name << ": not determined once the instruments remove the errors in variables and the closed-loop "
+                         "correlation (relative std "
+            << rel << " with instruments against " << rel_ls << " by least squares)";
+          directions.push_back(d.str());
+          weak.push_back(e.name);
+        }
+      }
       cov = (iv_cov + iv_cov.transpose()) / 2;
-      os << "instrumental variables (the Jacobian along the logs' references), " << steps
+      os << "instrumental variables (the Jacobian along the logs' references and the model's swing), " << steps
          << " chord steps from the least-squares estimate" << (converged ? "" : " (not converged)");
       estimator = os.str();
     } else {
@@ -755,6 +783,10 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
       res.warnings.push_back(os.str());
       x = x_ls;
     }
+  }
+  if (weak.empty()) break;
+  fix_parameters(weak);
+  if (pass > 10) throw NotIdentifiable("identifiability analysis did not settle");
   }
 
   res.method = Method::kEquationError;

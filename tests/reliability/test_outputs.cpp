@@ -150,6 +150,32 @@ TEST(Outputs, NoTurningAndNoSwingAreReportedNotNumbered) {
   ASSERT_NE(ni, std::string::npos);
   const std::string list = r.out.substr(ni, r.out.find(']', ni) - ni);
   EXPECT_NE(list.find("load"), std::string::npos) << list;
+  EXPECT_NE(list.find("base.effective_yaw_inertia_kgm2"), std::string::npos) << list;
+}
+
+// The load on, but its swing barely moving: lane changes (a few swing-encoder counts) and the
+// loaded robot standing still. Least squares gave the first moment 3.79 +- 0.37 kg m (truth 8):
+// the quantization's errors in variables; the swing's parameters must be reported, by name, as not
+// identifiable, the wheel-driven ones still estimated.
+TEST(Outputs, NoLoadSwingLeavesTheSwingParametersNotIdentifiable) {
+  const fs::path d = ScratchDir("noswing");
+  std::string cmd = "t_s,dac_left_V,dac_right_V\n";
+  for (int k = 0; k < 200; ++k) cmd += std::to_string(k / 10) + "." + std::to_string(k % 10) + ",0,0\n";
+  std::ofstream(d / "cmd.csv") << cmd;
+  ASSERT_EQ(RunWmrid("simulate --params datasets/concic3/truth.yaml --commands " + (d / "cmd.csv").string() +
+                     " --log " + (d / "still_loaded.csv").string()).status, 0);
+  const auto r = RunWmrid("identify --params datasets/concic3/nominal.yaml --calibration " + Calibration() +
+                          " --log datasets/concic3/runs/SL_1_PD.csv --log datasets/concic3/runs/SL_2_FF.csv"
+                          " --log datasets/concic3/runs/LC_1_FF.csv --log " + (d / "still_loaded.csv").string() +
+                          " --out " + (d / "id.yaml").string() + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto ni = r.out.find("\"not_identifiable\"");
+  ASSERT_NE(ni, std::string::npos);
+  const std::string list = r.out.substr(ni, r.out.find(']', ni) - ni);
+  for (const char* name : {"base.load_first_moment_kgm", "load.pivot_damping_Nms", "base.load_pendulum_frequency_radps"})
+    EXPECT_NE(list.find(name), std::string::npos) << name << " in " << list;
+  EXPECT_EQ(list.find("base.effective_mass_kg"), std::string::npos) << list;
+  EXPECT_TRUE(fs::exists(d / "id.yaml"));
 }
 
 }  // namespace
