@@ -558,11 +558,10 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
   Built b2;
   detail::Information info;
   const int threads = config.solver.threads;
-  // Jacobians at the least-squares estimate, kept for the instrumental-variables refinement: the
-  // logged runs' (J_ls) and the reference runs' (Z, when the closed-loop check made it), with the x
-  // they were evaluated at.
+  // The logged runs' Jacobian at the least-squares estimate (and the x it was evaluated at), kept
+  // for the instrumental-variables refinement; Z: the instruments.
   ceres::CRSMatrix J_ls, Z;
-  std::vector<double> x_at_J, x_at_Z;
+  std::vector<double> x_at_J;
   // Fix the named parameters at their starting values (not identifiable) and go on without them.
   auto fix_parameters = [&](const std::vector<std::string>& fix) {
     std::vector<double> keep;
@@ -614,9 +613,9 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
       Built br = BuildProblem(table, by_reference, noise, config, x.data());
       if (!br.data_blocks.empty()) {
         std::vector<double> r_ref;
-        detail::EvaluateOrdered(br.problem.get(), br.data_blocks, x.data(), threads, &r_ref, &Z);
-        x_at_Z = x;
-        const Eigen::MatrixXd Fr = detail::ComputeInformation(Z, r_ref, br.layout, table.num_estimated(), 0).fisher;
+        ceres::CRSMatrix Jr;
+        detail::EvaluateOrdered(br.problem.get(), br.data_blocks, x.data(), threads, &r_ref, &Jr);
+        const Eigen::MatrixXd Fr = detail::ComputeInformation(Jr, r_ref, br.layout, table.num_estimated(), 0).fisher;
         const Eigen::VectorXd ref_rel = detail::MarginalRelativeStd(Fr, x.data(), table);
         const Eigen::VectorXd log_rel = detail::MarginalRelativeStd(info.fisher, x.data(), table);
         for (int j = 0; j < table.num_estimated(); ++j) {
@@ -742,9 +741,9 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
     if (inside) {
       const detail::Information iv = detail::ComputeInformation(b2.problem.get(), b2.data_blocks, b2.layout, xi.data(), n,
                                                                 config.hac_lags, &Z, threads);
-      const Eigen::FullPivLU<Eigen::MatrixXd> lu(iv.fisher);
-      if (lu.isInvertible()) {
-        const Eigen::MatrixXd Gi = lu.inverse();
+      const Eigen::FullPivLU<Eigen::MatrixXd> lu_iv(iv.fisher);
+      if (lu_iv.isInvertible()) {
+        const Eigen::MatrixXd Gi = lu_iv.inverse();
         iv_cov = Gi * iv.meat * Gi.transpose();
         inside = iv_cov.allFinite();
       } else {
