@@ -47,4 +47,12 @@ inline std::filesystem::path ScratchDir(const std::string& name) {
   return d;
 }
 
+// The text of the JSON array `key` in `json`, from the key to its closing bracket ("" if absent):
+// enough to ask which names a list such as "not_identifiable" holds.
+inline std::string JsonArrayText(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\"");
+  if (at == std::string::npos) return "";
+  return json.substr(at, json.find(']', at) - at);
+}
+
 }  // namespace wmrid::test

@@ -104,9 +104,8 @@ TEST_F(CliIdentify, StraightLinesOnlyReportYawAndLoadNotIdentifiable) {
   const auto r = RunWmrid(Base() + " --log " + F("runs/SL_2.csv") + " --log " + F("SL_1.csv") + " --out " +
                           (d / "id.yaml").string() + " --json");
   ASSERT_EQ(r.status, 0) << r.err;
-  const auto at = r.out.find("\"not_identifiable\"");
-  ASSERT_NE(at, std::string::npos);
-  const std::string list = r.out.substr(at, r.out.find(']', at) - at);
+  const std::string list = test::JsonArrayText(r.out, "not_identifiable");
+  ASSERT_FALSE(list.empty());
   for (const char* n : {"base.effective_yaw_inertia_kgm2", "load.mass_kg", "base.load_first_moment_kgm"})
     EXPECT_NE(list.find(n), std::string::npos) << n << "\n" << list;
   EXPECT_EQ(list.find("base.effective_mass_kg"), std::string::npos);

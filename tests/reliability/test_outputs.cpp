@@ -22,6 +22,7 @@ namespace wmrid {
 namespace {
 
 namespace fs = std::filesystem;
+using test::JsonArrayText;
 using test::RunWmrid;
 using test::ScratchDir;
 using test::Slurp;
@@ -123,14 +124,20 @@ TEST(Outputs, ShippedRunsRegenerateExactly) {
   }
 }
 
-// A log that cannot excite the parameters: the robot standing still with 0 V.
-TEST(Outputs, StandingStillIsNotIdentifiable) {
-  const fs::path d = ScratchDir("still");
+// 20 s of 0 V on the truth plant (with or without the load), logged to d/still.csv.
+bool SimulateStandingStill(const fs::path& d, bool load) {
   std::string cmd = "t_s,dac_left_V,dac_right_V\n";
   for (int k = 0; k < 200; ++k) cmd += std::to_string(k / 10) + "." + std::to_string(k % 10) + ",0,0\n";
   std::ofstream(d / "cmd.csv") << cmd;
-  ASSERT_EQ(RunWmrid("simulate --params datasets/concic3/truth.yaml --no-load --commands " + (d / "cmd.csv").string() +
-                     " --log " + (d / "still.csv").string()).status, 0);
+  return RunWmrid(std::string("simulate --params datasets/concic3/truth.yaml") + (load ? "" : " --no-load") +
+                  " --commands " + (d / "cmd.csv").string() + " --log " + (d / "still.csv").string())
+             .status == 0;
+}
+
+// A log that cannot excite the parameters: the robot standing still with 0 V.
+TEST(Outputs, StandingStillIsNotIdentifiable) {
+  const fs::path d = ScratchDir("still");
+  ASSERT_TRUE(SimulateStandingStill(d, false));
   const auto r = RunWmrid("identify --params datasets/concic3/nominal.yaml --calibration " + Calibration() +
                           " --log " + (d / "still.csv").string() +
                           " --out " + (d / "id.yaml").string());
@@ -146,9 +153,8 @@ TEST(Outputs, NoTurningAndNoSwingAreReportedNotNumbered) {
                           " --log datasets/concic3/runs/SL_1_PD.csv "
                           "--log datasets/concic3/runs/SL_2_FF.csv --out " + (d / "id.yaml").string() + " --json");
   ASSERT_EQ(r.status, 0) << r.err;
-  const auto ni = r.out.find("\"not_identifiable\"");
-  ASSERT_NE(ni, std::string::npos);
-  const std::string list = r.out.substr(ni, r.out.find(']', ni) - ni);
+  const std::string list = JsonArrayText(r.out, "not_identifiable");
+  ASSERT_FALSE(list.empty());
   EXPECT_NE(list.find("load"), std::string::npos) << list;
   EXPECT_NE(list.find("base.effective_yaw_inertia_kgm2"), std::string::npos) << list;
 }
@@ -159,19 +165,14 @@ TEST(Outputs, NoTurningAndNoSwingAreReportedNotNumbered) {
 // identifiable, the wheel-driven ones still estimated.
 TEST(Outputs, NoLoadSwingLeavesTheSwingParametersNotIdentifiable) {
   const fs::path d = ScratchDir("noswing");
-  std::string cmd = "t_s,dac_left_V,dac_right_V\n";
-  for (int k = 0; k < 200; ++k) cmd += std::to_string(k / 10) + "." + std::to_string(k % 10) + ",0,0\n";
-  std::ofstream(d / "cmd.csv") << cmd;
-  ASSERT_EQ(RunWmrid("simulate --params datasets/concic3/truth.yaml --commands " + (d / "cmd.csv").string() +
-                     " --log " + (d / "still_loaded.csv").string()).status, 0);
+  ASSERT_TRUE(SimulateStandingStill(d, true));
   const auto r = RunWmrid("identify --params datasets/concic3/nominal.yaml --calibration " + Calibration() +
                           " --log datasets/concic3/runs/SL_1_PD.csv --log datasets/concic3/runs/SL_2_FF.csv"
-                          " --log datasets/concic3/runs/LC_1_FF.csv --log " + (d / "still_loaded.csv").string() +
+                          " --log datasets/concic3/runs/LC_1_FF.csv --log " + (d / "still.csv").string() +
                           " --out " + (d / "id.yaml").string() + " --json");
   ASSERT_EQ(r.status, 0) << r.err;
-  const auto ni = r.out.find("\"not_identifiable\"");
-  ASSERT_NE(ni, std::string::npos);
-  const std::string list = r.out.substr(ni, r.out.find(']', ni) - ni);
+  const std::string list = JsonArrayText(r.out, "not_identifiable");
+  ASSERT_FALSE(list.empty());
   for (const char* name : {"base.load_first_moment_kgm", "load.pivot_damping_Nms", "base.load_pendulum_frequency_radps"})
     EXPECT_NE(list.find(name), std::string::npos) << name << " in " << list;
   EXPECT_EQ(list.find("base.effective_mass_kg"), std::string::npos) << list;
