@@ -43,6 +43,24 @@ ceres::Solver::Options SolverOptions(const SolverConfig& c, ceres::LinearSolverT
   return o;
 }
 
+bool PutLoadMassOnItsBound(const ParamTable& table, std::vector<double>* x, ceres::Problem* problem, std::string* note) {
+  int jm = -1;
+  for (int j = 0; j < table.num_estimated(); ++j)
+    if (table.entries()[static_cast<std::size_t>(table.estimated()[static_cast<std::size_t>(j)])].name == "load.mass_kg") jm = j;
+  if (jm < 0) return false;
+  const RobotParams<double> p = table.Make<double>(x->data(), true);
+  const double F = LoadFirstMoment(p), J = LoadSwingInertia(p);
+  const double m_min = F * F / J * (1 + 1e-6);
+  if (!(p.load.mass_kg < m_min)) return false;
+  std::ostringstream os;
+  os << "load.mass_kg is at its physical bound F^2 / J = " << m_min << " kg (the held swing inertia J = " << J
+     << " kg m^2 allows no lighter load of first moment F = " << F << " kg m); its std is that of the unconstrained fit";
+  *note = os.str();
+  (*x)[static_cast<std::size_t>(jm)] = m_min * (1 + 1e-6);
+  problem->SetParameterLowerBound(x->data(), jm, m_min);
+  return true;
+}
+
 void AddBoundsAndPriors(const ParamTable& table, double* x, ceres::Problem* problem) {
   const int n = table.num_estimated();
   std::vector<int> prior_rows;

@@ -639,21 +639,7 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
   // m_E, F free, an estimate below m_E = F^2 / J is impossible. Put the load's mass on that bound
   // (F moves little: it is far better determined) and solve again.
   for (int attempt = 0; attempt < 3; ++attempt) {
-    int jm = -1;
-    for (int j = 0; j < table.num_estimated(); ++j)
-      if (table.entries()[static_cast<std::size_t>(table.estimated()[static_cast<std::size_t>(j)])].name == "load.mass_kg") jm = j;
-    if (jm < 0) break;
-    const RobotParams<double> p = table.Make<double>(x.data(), true);
-    const double F = LoadFirstMoment(p), J = LoadSwingInertia(p);
-    const double m_min = F * F / J * (1 + 1e-6);
-    if (!(p.load.mass_kg < m_min)) break;
-    std::ostringstream os;
-    os << "load.mass_kg is at its physical bound F^2 / J = " << m_min << " kg (the held swing inertia J = " << J
-       << " kg m^2 allows no lighter load of first moment F = " << F
-       << " kg m); its std is that of the unconstrained fit";
-    bound_note = os.str();
-    x[static_cast<std::size_t>(jm)] = m_min * (1 + 1e-6);
-    b2.problem->SetParameterLowerBound(x.data(), jm, m_min);
+    if (!detail::PutLoadMassOnItsBound(table, &x, b2.problem.get(), &bound_note)) break;
     s2 = Solve(b2.problem.get(), config);
     if (!s2.IsSolutionUsable()) throw NotIdentifiable("the equation-error solve failed: " + s2.message);
     std::vector<double> r_ls;

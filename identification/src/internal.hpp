@@ -22,6 +22,12 @@ void AddBoundsAndPriors(const ParamTable& table, double* x, ceres::Problem* prob
 // the covariance is rank deficient.
 bool ParameterCovariance(ceres::Problem* problem, const double* x, int n, int threads, Eigen::MatrixXd* cov);
 
+// A rigid load's central inertia J - F^2 / m_E is positive: with the swing inertia J held and m_E,
+// F free, an estimate below m_E = F^2 / J is impossible. If x (parameter block of `problem`) is
+// below it, puts load.mass_kg on that bound (a lower bound of the problem, x moved onto it), says
+// so in *note and returns true: solve again (F moves little, it is far better determined).
+bool PutLoadMassOnItsBound(const ParamTable& table, std::vector<double>* x, ceres::Problem* problem, std::string* note);
+
 // Fills parameters, base, identified, identified_std, correlation, warnings of `r`.
 void AssembleEstimates(const ParamTable& table, const std::vector<double>& x, const Eigen::MatrixXd& cov,
                        const RobotConfig& reference, const IdentifyConfig& config,

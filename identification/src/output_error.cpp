@@ -574,6 +574,20 @@ IdentifyResult EstimateOutputError(const std::vector<RunLog>& logs, const RobotC
     sigma_history.push_back(sigma_d);
   }
 
+  // The load's physical bound, as in the equation error (measured: seed 1040 of the test runs'
+  // spread went below it and left the schema, exit 3).
+  std::string bound_note;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    if (!detail::PutLoadMassOnItsBound(table, &x, problem.get(), &bound_note)) break;
+    ceres::Solve(options, problem.get(), &summary);
+    if (!summary.IsSolutionUsable()) throw NotIdentifiable("the output-error solve failed: " + summary.message);
+    iterations += static_cast<int>(summary.iterations.size()) - 1;
+    solve_s += summary.total_time_in_seconds;
+    linear_s += summary.linear_solver_time_in_seconds;
+    jacobian_s += summary.jacobian_evaluation_time_in_seconds;
+    residual_s += summary.residual_evaluation_time_in_seconds;
+  }
+
   Eigen::MatrixXd cov;
   const auto tc = Clock::now();
   const bool full_rank = detail::ParameterCovariance(problem.get(), x.data(), n, config.solver.threads, &cov);
@@ -645,6 +659,7 @@ IdentifyResult EstimateOutputError(const std::vector<RunLog>& logs, const RobotC
   res.solver.initial_cost = initial_cost;
   res.solver.time_s = solve_s;
   detail::AssembleEstimates(table, x, cov, reference, config, dropped, &res);
+  if (!bound_note.empty()) res.warnings.push_back(bound_note);
   std::ostringstream os;
   os << "output-error: " << segs.size() << " shooting segments of up to " << std::max(kMinPeriods, oc.segment_samples)
      << " periods, ";

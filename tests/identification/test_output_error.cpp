@@ -377,6 +377,26 @@ TEST(OutputError, LoadSwingAgreementWithEquationError) {
   }
 }
 
+// Seed 1040 of the seed spread (bench/bench_identification.cpp): the output error's load mass went
+// below the physical bound F^2 / J (J held), the parameter file left the schema at
+// load.inertia_kgm2[0] and the fit failed (exit 3 for the user). It now sits on the bound and says so.
+TEST(OutputError, LoadMassStopsAtItsPhysicalBound) {
+  const RobotConfig truth = test::Truth(), nominal = test::Nominal();
+  const std::uint64_t seed = 1040;
+  auto logs = test::JointRuns(truth, nominal, seed);
+  logs.back() = test::MakeSwingRelease(truth, seed + 4, 0.1 * (1 + 0.05 * std::sin(static_cast<double>(seed))));
+  const IdentifyConfig cfg = DefaultConfig();
+  const IdentifyResult ee = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
+  IdentifyResult oe;
+  ASSERT_NO_THROW(oe = EstimateOutputError(logs, nominal, cfg, &ee));
+  std::string why;
+  EXPECT_TRUE(oe.identified.physical.IsValid(&why)) << why;
+  bool said = false;
+  for (const auto& w : oe.warnings) said = said || w.find("physical bound") != std::string::npos;
+  EXPECT_TRUE(said);
+  EXPECT_LT(std::abs(Rel(oe, truth, "load.mass_kg")), 0.10);
+}
+
 // Without the floor disturbance the output error is the exact model of the data: every
 // identifiable parameter well within the tolerances, the estimated disturbance near zero (measured
 // 0.00046 N m), and the methods agree.

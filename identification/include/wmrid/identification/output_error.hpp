@@ -95,9 +95,10 @@
 //   squares then) +1.7 % (3.5 %) [0.77, 76 %], with its instrumental variables now -0.64 % (3.5 %)
 //   [0.79, 86 %]; the methods agree within their combined sigma in 90-100 % of the seeds except on
 //   the load's first moment and pendulum frequency (the equation error's pendulum frequency sits
-//   -0.04 % low, spread 0.005 %). Over 50 seeds (49 fitted) the output error: sigma / spread 0.98,
-//   0.80, 0.95, 0.88, 0.98, 1.46, 1.04, 1.46 (mass, yaw, C_f, D_f, load mass, first moment, pivot
-//   damping, pendulum frequency), coverage 90-98 %.
+//   -0.04 % low, spread 0.005 %). Over 50 seeds (all fitted since the load mass has the F^2 / J
+//   bound here too; seed 1040 left the schema before) the output error: sigma / spread 0.93, 0.81,
+//   0.96, 0.88, 0.93, 1.47, 1.05, 1.47 (mass, yaw, C_f, D_f, load mass, first moment, pivot
+//   damping, pendulum frequency), coverage 90-98 %; the methods agree in 94-100 % of the seeds.
 // The former method (noise: measurement, continuity 1e-4 rad and 5e-3 rad/s, 2 substeps), 11 seeds:
 //   yaw inertia +3.2 % (5.1 %) [0.39, 45 %], effective mass [0.23, 0 %], C_f [0.24, 18 %].
 // On the seed-100 runs, soft diagonal continuity weights from the disturbance's effect over a
