@@ -363,6 +363,17 @@ void MotorTorques(const RobotParams<T>& p, const Kinematic<T>& k, const DriveInp
 
 }  // namespace detail
 
+namespace detail {
+
+// M u_dot - D - tau_load: Eq. 3.74 without the friction and the drive torques (the inverse
+// dynamics subtracts the friction; its third row is the load's equation).
+template <typename T>
+Vec3<T> MotionTerms(const RobotParams<T>& p, const Motion<T>& m, const Vec3<T>& u_dot) {
+  return MassMatrix(p, m.swing_rad) * u_dot - BiasVector(p, m) - LoadForces(p, m);
+}
+
+}  // namespace detail
+
 // Wheel loads for a known acceleration (e.g. the desired trajectory's), without traction.
 template <typename T>
 WheelLoads<T> ComputeWheelLoads(const RobotParams<T>& p, const Motion<T>& m, const Vec3<T>& u_dot) {
@@ -428,8 +439,8 @@ InverseResult<T> InverseDynamics(const RobotParams<T>& p, const Motion<T>& m, co
   const T& b = p.geometry.half_track_m;
   InverseResult<T> out;
   out.loads = detail::LoadsAt(p, m, k, u_dot);
-  const Vec3<T> need = MassMatrix(p, m.swing_rad) * u_dot - BiasVector(p, m) - LoadForces(p, m) -
-                       detail::FrictionForces(p, m, k, out.loads);
+  const Vec3<T> motion = detail::MotionTerms(p, m, u_dot);
+  const Vec3<T> need = motion - detail::FrictionForces(p, m, k, out.loads);
   // need[0] = (tl + tr)/r, need[1] = b (tr - tl)/r.
   const T tl = r / T(2) * (need[0] - need[1] / b);
   const T tr = r / T(2) * (need[0] + need[1] / b);
@@ -439,7 +450,7 @@ InverseResult<T> InverseDynamics(const RobotParams<T>& p, const Motion<T>& m, co
                        detail::NoLoadCurrent(p.left, k.wl, r);
   out.current_right_A = out.torque_right_Nm / p.right.torque_constant_Nm_per_A +
                         detail::NoLoadCurrent(p.right, k.wr, r);
-  out.swing_residual_Nm = p.load.present ? need[2] : T(0);
+  out.swing_residual_Nm = p.load.present ? motion[2] : T(0);  // the friction has no third component
   detail::FillTraction(p, k, u_dot, tl, tr, &out.loads);
   return out;
 }
@@ -459,9 +470,7 @@ T SwingAcceleration(const RobotParams<T>& p, const Motion<T>& m, const T& u1_dot
 // third component), so the equation error's swing rows use it instead of the whole inverse.
 template <typename T>
 T SwingResidual(const RobotParams<T>& p, const Motion<T>& m, const Vec3<T>& u_dot) {
-  if (!p.load.present) return T(0);
-  const Mat3<T> M = MassMatrix(p, m.swing_rad);
-  return M(2, 0) * u_dot[0] + M(2, 1) * u_dot[1] + M(2, 2) * u_dot[2] - BiasVector(p, m)[2] - LoadForces(p, m)[2];
+  return p.load.present ? detail::MotionTerms(p, m, u_dot)[2] : T(0);
 }
 
 // Kinetic energy 1/2 u'Mu plus the load's potential energy m_E g (k - z cos zeta) [J].
