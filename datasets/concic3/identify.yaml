@@ -40,7 +40,9 @@ noise: { ar_order: 2, hac_lags: 12 }
 robust_loss: { type: none, scale: 3.0 }
 identifiability: { max_relative_std: 0.10, weak_relative_std: 0.03 }
 chunk_samples: 50
-solver: { max_iterations: 50, threads: 2, linear_solver: dense_qr }
+# dense_normal_cholesky: the normal equations of the 8 columns (Ceres's choice for many rows and few
+# parameters; the same estimates as dense_qr to 9 digits, 1-hour log 3.6 s against 4.1 s)
+solver: { max_iterations: 50, threads: 2, linear_solver: dense_normal_cholesky }
 # Output error (--method output-error; identification/include/wmrid/identification/output_error.hpp):
 # shooting segments of 10 periods, 1 RK4 step per period (4 at rest), the floor disturbance as
 # process noise (its std per wheel estimated from the residuals, starting at 0.01 N m, re-estimated

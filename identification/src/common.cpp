@@ -197,6 +197,24 @@ std::vector<std::string> Unidentifiable(const Information& info, const double* x
   return fix;
 }
 
+bool InverseFisher(const Eigen::MatrixXd& fisher, Eigen::MatrixXd* inverse) {
+  const auto n = fisher.rows();
+  if (n == 0 || fisher.cols() != n || !fisher.allFinite()) return false;
+  const Eigen::VectorXd d = fisher.diagonal();
+  if (!(d.minCoeff() > 0)) return false;
+  const Eigen::VectorXd s = d.cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd scaled = s.asDiagonal() * ((fisher + fisher.transpose()) / 2) * s.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(scaled);
+  if (es.info() != Eigen::Success) return false;
+  const Eigen::VectorXd lam = es.eigenvalues();
+  // ceres::Covariance's default test: J is rank deficient below a reciprocal condition number
+  // of 1e-14 of J'J.
+  if (!(lam.minCoeff() > 1e-14 * lam.maxCoeff())) return false;
+  const Eigen::MatrixXd& V = es.eigenvectors();
+  *inverse = s.asDiagonal() * (V * lam.cwiseInverse().asDiagonal() * V.transpose()) * s.asDiagonal();
+  return inverse->allFinite();
+}
+
 bool ParameterCovariance(ceres::Problem* problem, const double* x, int n, int threads, Eigen::MatrixXd* cov) {
   ceres::Covariance::Options o;
   o.algorithm_type = ceres::SPARSE_QR;
@@ -253,8 +271,26 @@ Information ComputeInformation(const ceres::CRSMatrix& J, const std::vector<doub
   // Score terms g_k = z_k r_k of one run by row k (z: the instrument row, J's own without
   // instruments), in two series: the wheels, the sum over both wheel channels of the row (the
   // channels of one row share the floor disturbance through the coupled mass matrix, so their
-  // cross-covariances count as much as the autocovariances), and the swing.
-  std::map<std::pair<int, int>, std::map<int, Eigen::VectorXd>> series;
+  // cross-covariances count as much as the autocovariances), and the swing. Each series is a dense
+  // n x (rows of the run) matrix, a row without residual a zero column, so each lag's sum of
+  // products is one matrix product.
+  struct Series {
+    int first = 0;
+    Eigen::MatrixXd g;
+  };
+  std::map<std::pair<int, int>, Series> series;
+  {
+    std::map<std::pair<int, int>, std::pair<int, int>> span;  // rows [first, last] per series
+    for (const BlockLayout& bl : layout) {
+      for (int group = 0; group < (bl.channels > 2 ? 2 : 1); ++group) {
+        auto [it, fresh] = span.try_emplace({bl.run, group}, bl.a, bl.b - 1);
+        it->second.first = std::min(it->second.first, bl.a);
+        it->second.second = std::max(it->second.second, bl.b - 1);
+      }
+    }
+    for (const auto& [key, rows] : span)
+      series[key] = Series{rows.first, Eigen::MatrixXd::Zero(n, rows.second - rows.first + 1)};
+  }
   Eigen::VectorXd jrow(n), zrow(n);
   int offset = 0;
   for (const BlockLayout& bl : layout) {
@@ -267,8 +303,8 @@ Information ComputeInformation(const ceres::CRSMatrix& J, const std::vector<doub
         white.noalias() += zrow * zrow.transpose();
         const double r = res[static_cast<std::size_t>(i)];
         if (r == 0) continue;
-        auto [it, fresh] = series[{bl.run, c < 2 ? 0 : 1}].try_emplace(k, Eigen::VectorXd::Zero(n));
-        it->second += zrow * r;
+        Series& sr = series[{bl.run, c < 2 ? 0 : 1}];
+        sr.g.col(k - sr.first) += zrow * r;
       }
     }
     offset += (bl.b - bl.a) * bl.channels;
@@ -292,19 +328,17 @@ Information ComputeInformation(const ceres::CRSMatrix& J, const std::vector<doub
   // the score's variance at round-off (measured: sigma 1/300 of the error); Bartlett errs the other
   // way (sigma / spread 3-7 for the load's first moment and pendulum frequency), the safe side.
   Eigen::MatrixXd S = Eigen::MatrixXd::Zero(n, n), Sw = Eigen::MatrixXd::Zero(n, n);
-  for (const auto& kv : series) {
-    const bool wheels = kv.first.second == 0;
+  for (const auto& [key, sr] : series) {
+    const bool wheels = key.second == 0;
     Eigen::MatrixXd& T = wheels ? Sw : S;
-    const auto& g = kv.second;
-    for (const auto& [k, gk] : g) {
-      T += gk * gk.transpose();
-      for (int l = 1; l <= lags; ++l) {
-        const auto it = g.find(k - l);
-        if (it == g.end()) continue;
-        const double frac = static_cast<double>(l) / (lags + 1);
-        const double w = wheels ? std::min(1.0, 2.0 * (1.0 - frac)) : 1.0 - frac;
-        T += w * (gk * it->second.transpose() + it->second * gk.transpose());
-      }
+    const Eigen::MatrixXd& g = sr.g;
+    const auto cols = g.cols();
+    T.noalias() += g * g.transpose();
+    for (int l = 1; l <= lags && l < cols; ++l) {
+      const double frac = static_cast<double>(l) / (lags + 1);
+      const double w = wheels ? std::min(1.0, 2.0 * (1.0 - frac)) : 1.0 - frac;
+      const Eigen::MatrixXd C = g.rightCols(cols - l) * g.leftCols(cols - l).transpose();  // sum_k g_k g_{k-l}'
+      T.noalias() += w * (C + C.transpose());
     }
   }
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Sw);

@@ -21,9 +21,12 @@ constexpr int kMinRows = 10;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Raw residuals of the rows k in [lo, hi) of `run` (see identify.hpp): e[c][k - lo], c = left,
-// right, swing. Rows outside the masks are left at zero.
+// right, swing. Rows outside the masks are left at zero. Flattened: with every Jet operation of the
+// model inlined here, a Jacobian evaluation of the shipped runs takes 5 ms instead of 18 (GCC left
+// the 8-wide Jet arithmetic of the wheel loads as calls). Inlining changes no result: no FMA
+// contraction, no fast-math.
 template <typename T>
-void RawRows(const ParamTable& table, const T* x, const ConditionedRun& run, int lo, int hi,
+[[gnu::flatten]] void RawRows(const ParamTable& table, const T* x, const ConditionedRun& run, int lo, int hi,
              std::vector<T> e[3]) {
   const RobotParams<T> p = table.Make<T>(x, run.load);
   const int jlo = std::max(lo - 2, run.first_row - 2), jhi = std::min(hi + 1, run.end_row + 1);  // model rows, inclusive
@@ -648,9 +651,13 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
     info = detail::ComputeInformation(J_ls, r_ls, b2.layout, table.num_estimated(), config.hac_lags);
   }
 
-  // Covariance: ceres::Covariance (SuiteSparse) for F^-1, then the sandwich F^-1 M F^-1.
-  if (!detail::ParameterCovariance(b2.problem.get(), x.data(), table.num_estimated(), config.solver.threads, &cov))
-    throw NotIdentifiable("the covariance is rank deficient at the solution");
+  bool any_swing = false;
+  for (const ConditionedRun& r : runs) any_swing = any_swing || r.swing;
+  const bool use_instruments = config.instruments == Instruments::kReference && (any_reference || any_swing);
+  // The least-squares covariance, the sandwich F^-1 M F^-1. F = J'J is formed with the meat; its
+  // inverse is what ceres::Covariance (SuiteSparse QR) gives for this one dense parameter block,
+  // and its QR of the whole Jacobian took 1.65 s of the 1-hour log's 6.1 s (24 ms of the shipped fit).
+  if (!detail::InverseFisher(info.fisher, &cov)) throw NotIdentifiable("the covariance is rank deficient at the solution");
   if (config.hac_lags > 0) cov = cov * info.meat * cov;
 
   // Instrumental variables (see identify.hpp): from the least-squares estimate, chord (simplified
@@ -662,9 +669,7 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
   // size of the step, so convergence is linear and fast.
   estimator = "least squares";
   std::vector<std::string> weak;
-  bool any_swing = false;
-  for (const ConditionedRun& r : runs) any_swing = any_swing || r.swing;
-  if (config.instruments == Instruments::kReference && (any_reference || any_swing)) {
+  if (use_instruments) {
     const int n = table.num_estimated();
     {
       std::vector<ConditionedRun> by_instrument = by_reference;

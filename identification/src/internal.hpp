@@ -22,6 +22,13 @@ void AddBoundsAndPriors(const ParamTable& table, double* x, ceres::Problem* prob
 // the covariance is rank deficient.
 bool ParameterCovariance(ceres::Problem* problem, const double* x, int n, int threads, Eigen::MatrixXd* cov);
 
+// F^-1 of a symmetric information matrix (J'J), by the eigen decomposition of its unit-diagonal
+// scaling; false if F is not positive definite or its reciprocal condition number (scaled) is
+// below ceres::Covariance's default 1e-14. For a problem whose Jacobian is one dense parameter
+// block (the equation error), the covariance ceres::Covariance computes by a sparse QR of the
+// whole Jacobian, from the J'J the sandwich forms anyway (test: InverseFisher.MatchesCeresCovariance).
+bool InverseFisher(const Eigen::MatrixXd& fisher, Eigen::MatrixXd* inverse);
+
 // A rigid load's central inertia J - F^2 / m_E is positive: with the swing inertia J held and m_E,
 // F free, an estimate below m_E = F^2 / J is impossible. If x (parameter block of `problem`) is
 // below it, puts load.mass_kg on that bound (a lower bound of the problem, x moved onto it), says

@@ -3,7 +3,8 @@ wmrid_test(test_identification
   SOURCES
     test_equation_error.cpp
     test_output_error.cpp
-  DEPS wmrid::identification wmrid::control)
+    test_inverse_fisher.cpp
+  DEPS wmrid::identification wmrid::control Ceres::ceres)
 wmrid_test(test_cli_identify
   SOURCES
     test_cli_identify.cpp

@@ -208,6 +208,8 @@ TEST(IdentifyConfig, ShippedDefaultEqualsBuiltIn) {
   EXPECT_EQ(c.hac_lags, d.hac_lags);
   EXPECT_EQ(c.instruments, d.instruments);
   EXPECT_EQ(c.instrument_iterations, d.instrument_iterations);
+  EXPECT_EQ(c.solver.linear_solver, d.solver.linear_solver);
+  EXPECT_EQ(c.chunk_samples, d.chunk_samples);
 }
 
 // The instruments key: "none" gives least squares alone, and the report says which estimator ran.

@@ -123,7 +123,7 @@ struct SolverConfig {
   double function_tolerance = 1e-10;
   double gradient_tolerance = 1e-12;
   double parameter_tolerance = 1e-10;
-  std::string linear_solver = "dense_qr";  // equation error: dense_qr | dense_normal_cholesky
+  std::string linear_solver = "dense_normal_cholesky";  // equation error: dense_qr | dense_normal_cholesky
 };
 
 // Output error with multiple shooting (output_error.hpp explains each field's role).
