@@ -21,12 +21,12 @@ constexpr int kMinRows = 10;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Raw residuals of the rows k in [lo, hi) of `run` (see identify.hpp): e[c][k - lo], c = left,
-// right, swing. Rows outside the masks are left at zero. Flattened: with every Jet operation of the
-// model inlined here, a Jacobian evaluation of the shipped runs takes 5 ms instead of 18 (GCC left
-// the 8-wide Jet arithmetic of the wheel loads as calls). Inlining changes no result: no FMA
-// contraction, no fast-math.
+// right, swing. Rows outside the masks are left at zero. Flattened (internal.hpp): with every Jet
+// operation of the model inlined here, a Jacobian evaluation of the shipped runs takes 5 ms instead
+// of 18 (GCC left the 8-wide Jet arithmetic of the wheel loads as calls). Inlining changes no
+// result: no FMA contraction, no fast-math.
 template <typename T>
-[[gnu::flatten]] void RawRows(const ParamTable& table, const T* x, const ConditionedRun& run, int lo, int hi,
+WMRID_FLATTEN void RawRows(const ParamTable& table, const T* x, const ConditionedRun& run, int lo, int hi,
              std::vector<T> e[3]) {
   const RobotParams<T> p = table.Make<T>(x, run.load);
   const int jlo = std::max(lo - 2, run.first_row - 2), jhi = std::min(hi + 1, run.end_row + 1);  // model rows, inclusive

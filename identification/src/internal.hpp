@@ -8,6 +8,20 @@
 
 #include "wmrid/identification/identify.hpp"
 
+// Inline every call of the function marked (the model's Jet arithmetic into a residual): the
+// equation error's Jacobian 3.5x faster under GCC. Not with AddressSanitizer, where GCC took more
+// than 12 minutes on equation_error.cpp with it.
+#if defined(__SANITIZE_ADDRESS__)
+#define WMRID_FLATTEN
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define WMRID_FLATTEN
+#endif
+#endif
+#ifndef WMRID_FLATTEN
+#define WMRID_FLATTEN [[gnu::flatten]]
+#endif
+
 namespace wmrid::id::detail {
 
 // Ceres options from the config (STYLE.md: never hard-coded).
