@@ -291,21 +291,15 @@ Information ComputeInformation(const ceres::CRSMatrix& J, const std::vector<doub
     for (const auto& [key, rows] : span)
       series[key] = Series{rows.first, Eigen::MatrixXd::Zero(n, rows.second - rows.first + 1)};
   }
+  // Pass 1: F (or G = Z'J) over the data rows, Z'Z, and the priors' J'J.
   Eigen::VectorXd jrow(n), zrow(n);
   int offset = 0;
   for (const BlockLayout& bl : layout) {
-    for (int k = bl.a; k < bl.b; ++k) {
-      for (int c = 0; c < bl.channels; ++c) {
-        const int i = offset + (k - bl.a) * bl.channels + c;
-        CrsRow(J, i, &jrow);
-        if (instruments) CrsRow(*instruments, i, &zrow); else zrow = jrow;
-        info.fisher.noalias() += zrow * jrow.transpose();
-        white.noalias() += zrow * zrow.transpose();
-        const double r = res[static_cast<std::size_t>(i)];
-        if (r == 0) continue;
-        Series& sr = series[{bl.run, c < 2 ? 0 : 1}];
-        sr.g.col(k - sr.first) += zrow * r;
-      }
+    for (int i = offset; i < offset + (bl.b - bl.a) * bl.channels; ++i) {
+      CrsRow(J, i, &jrow);
+      if (instruments) CrsRow(*instruments, i, &zrow); else zrow = jrow;
+      info.fisher.noalias() += zrow * jrow.transpose();
+      white.noalias() += zrow * zrow.transpose();
     }
     offset += (bl.b - bl.a) * bl.channels;
   }
@@ -319,6 +313,67 @@ Information ComputeInformation(const ceres::CRSMatrix& J, const std::vector<doub
   if (lags <= 0) {
     info.meat = white + prior;
     return info;
+  }
+  // Pass 2: the scores. The residuals at the estimate are shorter than the errors: r = (I - P) e,
+  // P = J G^-1 Z' (G = F and Z = J without instruments), the estimate having fitted part of the
+  // errors, most where few rows determine a parameter (the yaw inertia by the turns). Per cluster
+  // of rows, r_c = (I - P_cc)^-1 r_c undoes it (the cluster jackknife, CR3: MacKinnon and White
+  // 1985, Bell and McCaffrey 2002); P_cc = A B' with A = J_c G^-1, B = Z_c, inverted by Woodbury in
+  // n x n: r + A (I - B'A)^-1 B'r. Measured over 50 seeds (bench --seeds 50), sigma / spread of the
+  // wheel-driven parameters 0.79-0.85 without it (coverage 84-92 %), 0.86-0.94 with it (88-96 %).
+  // A cluster is consecutive residual blocks of one run spanning at least two kernel widths, so a
+  // row's leverage on the neighbours its kernel reaches stays mostly inside its cluster. Much
+  // longer clusters fail where one cluster alone determines a parameter (the swing release: the
+  // load's swing), whose B'A has an eigenvalue near 1; a cluster with leverage above kMaxLeverage
+  // is left as it is.
+  constexpr double kMaxLeverage = 0.9;
+  const int min_rows = 2 * (2 * lags + 1);
+  std::vector<std::pair<std::size_t, std::size_t>> clusters;  // [first, last) of layout
+  for (std::size_t q = 0; q < layout.size();) {
+    std::size_t e = q;
+    int rows = 0;
+    while (e < layout.size() && layout[e].run == layout[q].run && (e == q || rows < min_rows)) {
+      rows += layout[e].b - layout[e].a;
+      ++e;
+    }
+    clusters.emplace_back(q, e);
+    q = e;
+  }
+  const Eigen::FullPivLU<Eigen::MatrixXd> glu(info.fisher);
+  const bool adjust = glu.isInvertible();
+  const Eigen::MatrixXd Gi = adjust ? Eigen::MatrixXd(glu.inverse()) : Eigen::MatrixXd();
+  offset = 0;
+  for (const auto& [first, last] : clusters) {
+    int m = 0;
+    for (std::size_t q = first; q < last; ++q) m += (layout[q].b - layout[q].a) * layout[q].channels;
+    Eigen::MatrixXd Jb(m, n), Zb(m, n);
+    Eigen::VectorXd rb(m);
+    for (int q = 0; q < m; ++q) {
+      CrsRow(J, offset + q, &jrow);
+      if (instruments) CrsRow(*instruments, offset + q, &zrow); else zrow = jrow;
+      Jb.row(q) = jrow.transpose();
+      Zb.row(q) = zrow.transpose();
+      rb[q] = res[static_cast<std::size_t>(offset + q)];
+    }
+    if (adjust) {
+      const Eigen::MatrixXd A = Jb * Gi;
+      const Eigen::MatrixXd X = Zb.transpose() * A;  // B'A: the cluster's leverage, n x n
+      const Eigen::VectorXcd lev = X.eigenvalues();
+      if (lev.cwiseAbs().maxCoeff() < kMaxLeverage)
+        rb += A * (Eigen::MatrixXd::Identity(n, n) - X).partialPivLu().solve(Zb.transpose() * rb);
+    }
+    int q = 0;
+    for (std::size_t t = first; t < last; ++t) {
+      const BlockLayout& bl = layout[t];
+      for (int k = bl.a; k < bl.b; ++k) {
+        for (int ch = 0; ch < bl.channels; ++ch, ++q) {
+          if (res[static_cast<std::size_t>(offset + q)] == 0) continue;
+          Series& sr = series[{bl.run, ch < 2 ? 0 : 1}];
+          sr.g.col(k - sr.first) += Zb.row(q).transpose() * rb[q];
+        }
+      }
+    }
+    offset += m;
   }
   // Kernels. Wheels: flat top (trapezoid), which keeps the autocovariances of the stencils' moving
   // average (2 s + 1 rows) whole; Bartlett weights shrink them (measured over 50 seeds: sigma /

@@ -258,16 +258,17 @@ TEST(ConditionRuns, RejectsOtherRobotAndPeriod) {
 
 // Issue 5 acceptance, reduced to 10 seeds (the 50-seed version: `wmrid_bench_identification
 // --seeds 50`). Measured over 50 seeds (sigma / spread, coverage of the 95 % intervals), with the
-// instrumental-variables refinement of the default config:
-//   effective mass 0.83, 88 %; yaw inertia 0.79, 84 %; C_f 0.85, 84 %; D_f 0.79, 86 %;
-//   load mass 0.84, 92 %; load first moment 4.6, 100 %; pivot damping 3.5, 100 %;
-//   pendulum frequency 4.6, 100 %.
-// The wheel-driven parameters meet "sigma within 30 % of the spread" (asserted here). Their
-// coverage is 84-92 %: the sigma are about 20 % small, and least squares alone (instruments: none)
-// left the yaw inertia biased by +1.8 % (half a spread, coverage 78 %; 100 seeds: +2.4 %, 74 %),
-// which the instruments remove (100 seeds: +0.02 %, 83 %). The swing's parameters are reported
-// 3.5-4.6x too wide (the swing residual is a second difference of the quantization, see
-// ComputeInformation): both are recorded by DISABLED_SeedSpreadMeetsIssueFiveForEveryParameter.
+// instrumental-variables refinement of the default config and the cluster-jackknife scores of
+// ComputeInformation:
+//   effective mass 0.93, 92 %; yaw inertia 0.89, 92 %; C_f 0.92, 96 %; D_f 0.86, 88 %;
+//   load mass 0.94, 96 %; load first moment 4.7, 100 %; pivot damping 3.6, 100 %;
+//   pendulum frequency 4.7, 100 %
+// (100 seeds: 0.88-1.04 and 90-96 % for the five wheel-driven ones). Without the jackknife the
+// wheel-driven sigma were 15-20 % small (coverage 84-92 %); least squares alone (instruments: none)
+// leaves the yaw inertia biased by +2.4 % (100 seeds, coverage 79 %), which the instruments remove
+// (-0.02 %). The wheel-driven parameters meet the issue's criterion; the swing's are reported
+// 3.6-4.7x too wide (the swing residual is a second difference of the quantization, see
+// ComputeInformation): recorded by DISABLED_SeedSpreadMeetsIssueFiveForEveryParameter.
 namespace wmrid::id {
 namespace {
 
