@@ -266,7 +266,7 @@ TEST(ConditionRuns, RejectsOtherRobotAndPeriod) {
 // (100 seeds: 0.88-1.04 and 90-96 % for the five wheel-driven ones). Without the jackknife the
 // wheel-driven sigma were 15-20 % small (coverage 84-92 %); least squares alone (instruments: none)
 // leaves the yaw inertia biased by +2.4 % (100 seeds, coverage 79 %), which the instruments remove
-// (-0.02 %). The wheel-driven parameters meet the issue's criterion; the swing's are reported
+// (+0.02 %). The wheel-driven parameters meet the issue's criterion; the swing's are reported
 // 3.6-4.7x too wide (the swing residual is a second difference of the quantization, see
 // ComputeInformation): recorded by DISABLED_SeedSpreadMeetsIssueFiveForEveryParameter.
 namespace wmrid::id {

@@ -80,12 +80,16 @@
 // channels of a row are correlated (one disturbance moves both wheels through the coupled mass
 // matrix), so (J'J)^-1 is too small (measured: sigma / spread 0.55-0.61). The covariance is the
 // sandwich
-//   F^-1 M F^-1,  F = J'J (ceres::Covariance, SPARSE_QR, SuiteSparse),
+//   F^-1 M F^-1,  F = J'J (its inverse by detail::InverseFisher: for this one dense parameter
+//                 block the matrix ceres::Covariance's SPARSE_QR gives, without its QR of the
+//                 whole Jacobian, which took 1.65 s of a 1-hour log's 6.1 s),
 // M = the covariance of the score (detail::ComputeInformation): per run the wheel score terms
 // g_k = sum over both wheels of J_kc' r_kc of row k and their lagged products up to hac_lags rows
-// with flat-top weights, plus the swing's with Bartlett weights. Measured over 50 seeds: sigma /
-// spread 0.79-0.88 for the wheel-driven parameters, 3.6-5.1 (conservative) for the swing's. The
-// identifiability decisions use the same sandwich. ar_order 0 (no whitening) gives sigma / spread
+// with flat-top weights, plus the swing's with Bartlett weights; r the cluster-jackknife residuals
+// (I - P_cc)^-1 r_c, which undo the part of the errors the estimate has fitted. Measured over 50
+// seeds: sigma / spread 0.86-0.94 for the wheel-driven parameters (0.79-0.85 without the
+// jackknife), 3.6-4.7 (conservative) for the swing's. The identifiability decisions use the same
+// sandwich. ar_order 0 (no whitening) gives sigma / spread
 // 0.84-1.09 but moves the shipped runs' yaw inertia to +14 %: the weighting changes how much the
 // closed-loop correlation above weighs, so the default keeps AR(2).
 //
