@@ -322,11 +322,15 @@ Information ComputeInformation(const ceres::CRSMatrix& J, const std::vector<doub
   // n x n: r + A (I - B'A)^-1 B'r. Measured over 50 seeds (bench --seeds 50), sigma / spread of the
   // wheel-driven parameters 0.79-0.85 without it (coverage 84-92 %), 0.86-0.94 with it (88-96 %).
   // A cluster is consecutive residual blocks of one run spanning at least two kernel widths, so a
-  // row's leverage on the neighbours its kernel reaches stays mostly inside its cluster. Much
-  // longer clusters fail where one cluster alone determines a parameter (the swing release: the
-  // load's swing), whose B'A has an eigenvalue near 1; a cluster with leverage above kMaxLeverage
-  // is left as it is.
+  // row's leverage on the neighbours its kernel reaches stays mostly inside its cluster (much
+  // longer clusters fail: one whole swing release alone determines the load's swing). Where one
+  // cluster alone determines a direction (B'A has an eigenvalue near 1: a single short turn for the
+  // yaw inertia), its residuals carry no evidence of the noise along it, and its plain scores would
+  // make the sandwich's sigma vanish (test: ComputeInformation.OneClusterAloneKeepsTheNoiseModel):
+  // a cluster with leverage above kMaxLeverage contributes the noise model's Z_c'Z_c (the whitened
+  // residuals' unit variance) instead of scores.
   constexpr double kMaxLeverage = 0.9;
+  Eigen::MatrixXd modelled = Eigen::MatrixXd::Zero(n, n);
   const int min_rows = 2 * (2 * lags + 1);
   std::vector<std::pair<std::size_t, std::size_t>> clusters;  // [first, last) of layout
   for (std::size_t q = 0; q < layout.size();) {
@@ -359,8 +363,12 @@ Information ComputeInformation(const ceres::CRSMatrix& J, const std::vector<doub
       const Eigen::MatrixXd A = Jb * Gi;
       const Eigen::MatrixXd X = Zb.transpose() * A;  // B'A: the cluster's leverage, n x n
       const Eigen::VectorXcd lev = X.eigenvalues();
-      if (lev.cwiseAbs().maxCoeff() < kMaxLeverage)
-        rb += A * (Eigen::MatrixXd::Identity(n, n) - X).partialPivLu().solve(Zb.transpose() * rb);
+      if (!(lev.cwiseAbs().maxCoeff() < kMaxLeverage)) {
+        modelled.noalias() += Zb.transpose() * Zb;
+        offset += m;
+        continue;
+      }
+      rb += A * (Eigen::MatrixXd::Identity(n, n) - X).partialPivLu().solve(Zb.transpose() * rb);
     }
     int q = 0;
     for (std::size_t t = first; t < last; ++t) {
@@ -398,7 +406,7 @@ Information ComputeInformation(const ceres::CRSMatrix& J, const std::vector<doub
   }
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Sw);
   S += es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
-  info.meat = S + prior;
+  info.meat = S + modelled + prior;
   return info;
 }
 

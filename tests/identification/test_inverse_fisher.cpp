@@ -89,3 +89,77 @@ TEST(InverseFisher, RefusesWhatIsNotPositiveDefinite) {
 }
 
 }  // namespace
+
+// The sandwich's scores use cluster-jackknife residuals (ComputeInformation): residuals at the
+// estimate are shorter than the errors where few rows determine a parameter, and the plain sandwich
+// is then too small by about the leverage of those rows. A linear problem with white unit errors,
+// whose exact covariance is (A'A)^-1, clusters of 50 rows: two parameters excited everywhere and a
+// rare one excited by 4 rows in each of `rare_clusters` clusters. Returns the mean sandwich variance
+// over 400 draws against the exact one, per parameter.
+namespace {
+
+Eigen::VectorXd SandwichOverExact(int rare_clusters) {
+  constexpr int kRows = 600, kP = 3, kLags = 4, kDraws = 400;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n01;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * kRows, kP);
+  for (int k = 0; k < kRows; ++k) {
+    for (int c = 0; c < 2; ++c) {
+      A(2 * k + c, 0) = 1.0 + 0.5 * n01(rng);
+      A(2 * k + c, 1) = n01(rng);
+      if (k % 100 >= 20 && k % 100 < 24 && k / 100 < rare_clusters) A(2 * k + c, 2) = 3.0 * (1 + 0.2 * n01(rng));
+    }
+  }
+  ceres::CRSMatrix J;
+  J.num_rows = static_cast<int>(A.rows());
+  J.num_cols = kP;
+  J.rows.push_back(0);
+  for (int i = 0; i < A.rows(); ++i) {
+    for (int j = 0; j < kP; ++j) {
+      if (A(i, j) == 0) continue;
+      J.cols.push_back(j);
+      J.values.push_back(A(i, j));
+    }
+    J.rows.push_back(static_cast<int>(J.cols.size()));
+  }
+  std::vector<wmrid::id::detail::BlockLayout> layout;
+  for (int a = 0; a < kRows; a += 50) layout.push_back({0, a, a + 50, 2});
+  const Eigen::MatrixXd exact = (A.transpose() * A).inverse();
+  const Eigen::LDLT<Eigen::MatrixXd> normal(A.transpose() * A);
+  Eigen::VectorXd mean_var = Eigen::VectorXd::Zero(kP);
+  for (int d = 0; d < kDraws; ++d) {
+    Eigen::VectorXd e(A.rows());
+    for (int i = 0; i < A.rows(); ++i) e[i] = n01(rng);
+    const Eigen::VectorXd dx = normal.solve(A.transpose() * e);  // estimate minus truth
+    const Eigen::VectorXd r = A * dx - e;                        // residuals at the estimate
+    const std::vector<double> res(r.data(), r.data() + r.size());
+    const auto info = wmrid::id::detail::ComputeInformation(J, res, layout, kP, kLags);
+    Eigen::MatrixXd Fi;
+    if (!wmrid::id::detail::InverseFisher(info.fisher, &Fi)) return Eigen::VectorXd::Zero(kP);
+    mean_var += (Fi * info.meat * Fi).diagonal() / kDraws;
+  }
+  return mean_var.cwiseQuotient(exact.diagonal());
+}
+
+// Five clusters share the rare parameter (leverage about 0.2 each): the plain sandwich gives it about
+// 0.8 of the exact variance, the jackknife 1 / 0.8 (it errs on the safe side); the common ones 1.
+TEST(ComputeInformation, JackknifeScoresKeepTheSandwichWhereFewRowsDetermineAParameter) {
+  const Eigen::VectorXd ratio = SandwichOverExact(5);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_GT(ratio[j], 0.9) << "parameter " << j;
+    EXPECT_LT(ratio[j], j == 2 ? 1.35 : 1.1) << "parameter " << j;
+  }
+}
+
+// One cluster alone determines the rare parameter: its scores sum to zero along it, so the plain
+// sandwich's variance vanishes (a confident number from one short turn); the noise model's
+// variance stands in for that cluster.
+TEST(ComputeInformation, OneClusterAloneKeepsTheNoiseModel) {
+  const Eigen::VectorXd ratio = SandwichOverExact(1);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_GT(ratio[j], 0.9) << "parameter " << j;
+    EXPECT_LT(ratio[j], 1.1) << "parameter " << j;
+  }
+}
+
+}  // namespace
