@@ -35,7 +35,9 @@ wheel_difference_span: 3
 # wheel rows used only while every wheel rolls faster than this
 min_contact_speed_mps: 0.01
 # AR order of an optional whitening pass (0: none); rows of the sandwich covariance's flat-top kernel
-noise: { ar_order: 2, hac_lags: 12 }
+# swing_covariance: kernel (the swing rows' scores, Bartlett: conservative) | quantization (from the
+# swing encoder's step: honest about the noise, which shows the swing estimates' -0.03 % bias)
+noise: { ar_order: 2, hac_lags: 12, swing_covariance: kernel }
 # none | huber | cauchy (scale in whitened units)
 robust_loss: { type: none, scale: 3.0 }
 identifiability: { max_relative_std: 0.10, weak_relative_std: 0.03 }

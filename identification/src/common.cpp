@@ -310,6 +310,7 @@ Information ComputeInformation(const ceres::CRSMatrix& J, const std::vector<doub
   }
   info.fisher += prior;
   if (!instruments) info.fisher = (info.fisher + info.fisher.transpose()) / 2;  // J'J, symmetric to round-off
+  info.swing_scores = Eigen::MatrixXd::Zero(n, n);
   if (lags <= 0) {
     info.meat = white + prior;
     return info;
@@ -404,6 +405,7 @@ Information ComputeInformation(const ceres::CRSMatrix& J, const std::vector<doub
       T.noalias() += w * (C + C.transpose());
     }
   }
+  info.swing_scores = S;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Sw);
   S += es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
   info.meat = S + modelled + prior;

@@ -127,7 +127,10 @@ IdentifyConfig ReadIdentifyConfig(const std::string& path) {
     if (!n["scale"].isNone()) c.robust_scale = rd.Pos(n["scale"], "robust_loss.scale");
   }
   if (!root["noise"].isNone()) {
-    rd.Keys(root["noise"], "noise", {"ar_order", "hac_lags"});
+    rd.Keys(root["noise"], "noise", {"ar_order", "hac_lags", "swing_covariance"});
+    if (!root["noise"]["swing_covariance"].isNone())
+      c.swing_quantization_covariance =
+          rd.OneOf(root["noise"]["swing_covariance"], "noise.swing_covariance", {"kernel", "quantization"}) == "quantization";
     if (!root["noise"]["hac_lags"].isNone()) c.hac_lags = rd.Int(root["noise"]["hac_lags"], "noise.hac_lags", 0, 1000);
     if (!root["noise"]["ar_order"].isNone()) c.ar_order = rd.Int(root["noise"]["ar_order"], "noise.ar_order", 0, 10);
   }

@@ -168,15 +168,21 @@ Built BuildProblem(const ParamTable& table, const std::vector<ConditionedRun>& r
 // five-point difference where the log allows it (the two-point one attenuates the pendulum's rate
 // by sin(w T) / (w T), -3.8 % at 4.8 rad/s and 10 Hz, which the pivot damping absorbed: +5.2 % over
 // 50 seeds; the five-point one -0.4 %), the acceleration the second difference.
-void SwingDifferences(const std::vector<double>& z, double T, std::vector<double>* u7, std::vector<double>* a7) {
+void SwingDifferenceAt(const std::vector<double>& z, double T, std::size_t j, double* u7, double* a7) {
   const std::size_t un = z.size();
-  u7->assign(un, 0.0);
-  a7->assign(un, 0.0);
-  for (std::size_t j = 1; j + 1 < un; ++j) {
-    (*u7)[j] = j >= 2 && j + 2 < un ? (z[j - 2] - 8 * z[j - 1] + 8 * z[j + 1] - z[j + 2]) / (12 * T)
-                                    : (z[j + 1] - z[j - 1]) / (2 * T);
-    (*a7)[j] = (z[j + 1] - 2 * z[j] + z[j - 1]) / (T * T);
+  if (j < 1 || j + 1 >= un) {
+    *u7 = *a7 = 0.0;
+    return;
   }
+  *u7 = j >= 2 && j + 2 < un ? (z[j - 2] - 8 * z[j - 1] + 8 * z[j + 1] - z[j + 2]) / (12 * T)
+                             : (z[j + 1] - z[j - 1]) / (2 * T);
+  *a7 = (z[j + 1] - 2 * z[j] + z[j - 1]) / (T * T);
+}
+
+void SwingDifferences(const std::vector<double>& z, double T, std::vector<double>* u7, std::vector<double>* a7) {
+  u7->assign(z.size(), 0.0);
+  a7->assign(z.size(), 0.0);
+  for (std::size_t j = 0; j < z.size(); ++j) SwingDifferenceAt(z, T, j, &(*u7)[j], &(*a7)[j]);
 }
 
 // The swing the model predicts for a run, free of the swing encoder's quantization: the load's
@@ -221,6 +227,81 @@ std::vector<double> SimulatedSwing(const ConditionedRun& run, const RobotParams<
     z[j + 1] = zeta;
   }
   return z;
+}
+
+// The swing rows' part of the sandwich's meat, from the swing encoder's quantization: white,
+// step^2 / 12 per angle, through the whitened residuals' linear map to the measured angles (each
+// angle enters the rate and acceleration stencils, the Numerov combination and the AR whitening of
+// the rows near it): sum over the angles j of s2 v_j v_j', v_j = sum_k z_k dw_k / dzeta_j, z the
+// rows of Z (the instruments, or J itself) of the swing residuals. Why not the scores' kernel
+// estimate: the swing residual is close to a second difference of the quantization, whose
+// autocovariances (6 : -4 : 1) cancel against the smooth instruments; a kernel's weights at lags 1
+// and 2 decide the result, Bartlett's left sigma 3.6-4.9x the spread of the estimates and a flat
+// top's estimate was negative (50 seeds). The wheel encoders' quantization, which the swing rows
+// see through the vehicle's accelerations, is left out (the swing release, which determines the
+// swing most, does not move).
+Eigen::MatrixXd SwingQuantizationMeat(const ParamTable& table, const std::vector<double>& x,
+                                      const std::vector<ConditionedRun>& runs, const std::vector<RunNoise>& noise,
+                                      const std::vector<detail::BlockLayout>& layout, const ceres::CRSMatrix& Z) {
+  const int n = table.num_estimated();
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n);
+  std::vector<std::vector<int>> zrow(runs.size());  // row of Z of run r's swing residual at row k, or -1
+  int offset = 0;
+  for (const detail::BlockLayout& bl : layout) {
+    auto& rows = zrow[static_cast<std::size_t>(bl.run)];
+    if (rows.empty()) rows.assign(runs[static_cast<std::size_t>(bl.run)].size(), -1);
+    if (bl.channels == 3)
+      for (int k = bl.a; k < bl.b; ++k) rows[static_cast<std::size_t>(k)] = offset + (k - bl.a) * 3 + 2;
+    offset += (bl.b - bl.a) * bl.channels;
+  }
+  constexpr double kStep = 1e-6;  // rad: the residuals are smooth in the angle
+  Eigen::VectorXd zr(n), v(n);
+  std::vector<double> e0[3], e1[3];
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    if (!runs[r].swing || zrow[r].empty() || !(runs[r].swing_step_rad > 0)) continue;
+    ConditionedRun run = runs[r];  // its angles perturbed one at a time, its swing rows only
+    std::fill(run.wheel_ok.begin(), run.wheel_ok.end(), std::uint8_t{0});
+    const ChannelNoise& nz = noise[r].channel[2];
+    const int h = nz.order();
+    const int rows = static_cast<int>(run.size());
+    const double s2 = run.swing_step_rad * run.swing_step_rad / 12.0;
+    auto ok = [&run](int i) { return run.swing_ok[static_cast<std::size_t>(i)] != 0; };
+    for (int j = 0; j < rows; ++j) {
+      // Raw rows j - 4 .. j + 4 depend on zeta_j (stencils +-2, Numerov +-2), whitened rows h more.
+      const int klo = std::max(run.first_row, j - 4), khi = std::min(run.end_row, j + 5 + h);
+      if (klo >= khi) continue;
+      const int lo = std::max(run.first_row, klo - h);
+      RawRows(table, x.data(), run, lo, khi, e0);
+      const auto uj = static_cast<std::size_t>(j);
+      const double zj = run.zeta[uj];
+      double keep_u7[5], keep_a7[5];
+      const int dlo = std::max(0, j - 2), dhi = std::min(rows - 1, j + 2);
+      for (int i = dlo; i <= dhi; ++i) {
+        keep_u7[i - dlo] = run.u7[static_cast<std::size_t>(i)];
+        keep_a7[i - dlo] = run.a7[static_cast<std::size_t>(i)];
+      }
+      run.zeta[uj] = zj + kStep;
+      for (int i = dlo; i <= dhi; ++i)
+        SwingDifferenceAt(run.zeta, run.period_s, static_cast<std::size_t>(i), &run.u7[static_cast<std::size_t>(i)],
+                          &run.a7[static_cast<std::size_t>(i)]);
+      RawRows(table, x.data(), run, lo, khi, e1);
+      run.zeta[uj] = zj;
+      for (int i = dlo; i <= dhi; ++i) {
+        run.u7[static_cast<std::size_t>(i)] = keep_u7[i - dlo];
+        run.a7[static_cast<std::size_t>(i)] = keep_a7[i - dlo];
+      }
+      v.setZero();
+      for (int k = klo; k < khi; ++k) {
+        const int zi = zrow[r][static_cast<std::size_t>(k)];
+        if (!ok(k) || zi < 0) continue;
+        const double dw = (Whiten(e1[2], lo, k, nz, ok) - Whiten(e0[2], lo, k, nz, ok)) / kStep;
+        detail::CrsRow(Z, zi, &zr);
+        v += zr * dw;
+      }
+      M.noalias() += s2 * v * v.transpose();
+    }
+  }
+  return M;
 }
 
 double Sensitivity(const RobotParams<double>& p, double al, double ar, bool left) {
@@ -401,6 +482,7 @@ std::vector<ConditionedRun> ConditionRuns(const std::vector<RunLog>& logs, const
     const double qs = 1.0 / CountsPerRad(ref.sensors.swing_encoder_lines, ref.sensors.swing_gear_ratio);
     const double J = LoadSwingInertia(p);
     c.sigma_swing_Nm = J * qs / std::sqrt(12.0) * std::sqrt(6.0) / (T * T);
+    c.swing_step_rad = qs;
     runs.push_back(std::move(c));
   }
   return runs;
@@ -587,6 +669,12 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
       throw NotIdentifiable("no estimated parameter is determined by these data:" + list);
     }
   };
+  // The swing rows' part of the meat from the swing encoder's quantization (SwingQuantizationMeat),
+  // in place of their scores' kernel estimate; z the rows of `rows` (J, or the instruments).
+  auto model_swing = [&](detail::Information* inf, const ceres::CRSMatrix& rows, const std::vector<double>& at) {
+    if (config.hac_lags <= 0 || !config.swing_quantization_covariance) return;
+    inf->meat += SwingQuantizationMeat(table, at, runs, noise, b2.layout, rows) - inf->swing_scores;
+  };
   Eigen::MatrixXd cov;
   std::string estimator, bound_note;
   // Passes: least squares with its identifiability loop, then the instrumental variables; a
@@ -605,6 +693,7 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
     detail::EvaluateOrdered(b2.problem.get(), b2.data_blocks, x.data(), threads, &r_ls, &J_ls);
     x_at_J = x;
     info = detail::ComputeInformation(J_ls, r_ls, b2.layout, table.num_estimated(), config.hac_lags);
+    model_swing(&info, J_ls, x);
     std::vector<std::string> fix =
         detail::Unidentifiable(info, x.data(), table, config.max_relative_std, &directions, &sv);
     res.singular_values = sv;
@@ -649,6 +738,7 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
     detail::EvaluateOrdered(b2.problem.get(), b2.data_blocks, x.data(), threads, &r_ls, &J_ls);
     x_at_J = x;
     info = detail::ComputeInformation(J_ls, r_ls, b2.layout, table.num_estimated(), config.hac_lags);
+    model_swing(&info, J_ls, x);
   }
 
   bool any_swing = false;
@@ -730,8 +820,9 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
     }
     Eigen::MatrixXd iv_cov;
     if (inside) {
-      const detail::Information iv = detail::ComputeInformation(b2.problem.get(), b2.data_blocks, b2.layout, xi.data(), n,
-                                                                config.hac_lags, &Z, threads);
+      detail::Information iv = detail::ComputeInformation(b2.problem.get(), b2.data_blocks, b2.layout, xi.data(), n,
+                                                          config.hac_lags, &Z, threads);
+      model_swing(&iv, Z, xi);
       const Eigen::FullPivLU<Eigen::MatrixXd> lu_iv(iv.fisher);
       if (lu_iv.isInvertible()) {
         const Eigen::MatrixXd Gi = lu_iv.inverse();

@@ -209,6 +209,7 @@ TEST(IdentifyConfig, ShippedDefaultEqualsBuiltIn) {
   EXPECT_EQ(c.instruments, d.instruments);
   EXPECT_EQ(c.instrument_iterations, d.instrument_iterations);
   EXPECT_EQ(c.solver.linear_solver, d.solver.linear_solver);
+  EXPECT_EQ(c.swing_quantization_covariance, d.swing_quantization_covariance);
   EXPECT_EQ(c.chunk_samples, d.chunk_samples);
 }
 
@@ -325,6 +326,31 @@ TEST(EquationError, InstrumentsRemoveTheClosedLoopLeanOfTheYawInertia) {
               "%.4f (se %.4f)\n", a.truth, a.Mean(), se_iv, b.Mean(), m, se_d);
   EXPECT_GT(m, 3 * se_d);
   EXPECT_LT(std::abs(a.Mean() - a.truth), 2 * se_iv);
+}
+
+// noise.swing_covariance: quantization models the swing rows' part of the sandwich from the swing
+// encoder's step (SwingQuantizationMeat): the swing parameters' sigma then match the spread of
+// their estimates (50 seeds: 0.89 first moment, 0.98 pivot damping, 0.89 pendulum frequency; the
+// default kernel gives 4.7, 3.6, 4.7). Their coverage falls to 18-66 %: the estimates' bias from
+// the quantization (-0.03 % of the first moment) is about 3 of these sigma, which is why the
+// default stays the conservative kernel.
+TEST(EquationError, SwingQuantizationCovarianceMatchesTheSwingSpread) {
+  IdentifyConfig cfg = DefaultConfig();
+  cfg.swing_quantization_covariance = true;
+  std::vector<std::string> failures;
+  const auto rows = test::SeedSpread(1000, 10, cfg, &failures);
+  for (const auto& f : failures) ADD_FAILURE() << f;
+  int checked = 0;
+  for (const auto& r : rows) {
+    if (r.name != "base.load_first_moment_kgm" && r.name != "load.pivot_damping_Nms" &&
+        r.name != "base.load_pendulum_frequency_radps")
+      continue;
+    ++checked;
+    EXPECT_EQ(r.seeds, 10) << r.name;
+    EXPECT_GT(r.Ratio(), 0.6) << r.name << ": rms sigma " << r.RmsStd() << ", spread " << r.Spread();
+    EXPECT_LT(r.Ratio(), 1.5) << r.name << ": rms sigma " << r.RmsStd() << ", spread " << r.Spread();
+  }
+  EXPECT_EQ(checked, 3);
 }
 
 // The criterion for every estimated parameter: fails (see above).

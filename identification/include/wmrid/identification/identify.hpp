@@ -156,6 +156,12 @@ struct IdentifyConfig {
   double robust_scale = 3.0;
   int ar_order = 2;                        // AR whitening pass (0: analytic noise levels only)
   int hac_lags = 12;                       // rows of the sandwich covariance's flat-top kernel (0: (J'J)^-1)
+  // noise.swing_covariance: the swing rows' part of the equation error's sandwich from their scores'
+  // Bartlett kernel ("kernel", the default: sigma 3.6-4.9x the spread, conservative) or from the
+  // swing encoder's quantization ("quantization": sigma 0.89-0.98 of the spread over 50 seeds, which
+  // exposes the estimates' bias from the quantization, -0.03 % of the first moment, about 3 sigma:
+  // coverage 18 %). See SwingQuantizationMeat in equation_error.cpp.
+  bool swing_quantization_covariance = false;
   double min_contact_speed_mps = 0.01;
   double max_relative_std = 0.10;          // above: "not identifiable from these data"
   double weak_relative_std = 0.03;         // above: identified, but "weakly excited"
@@ -187,6 +193,7 @@ struct ConditionedRun {
   bool acceleration_form = true;
   double sigma_wheel_A[2] = {0, 0};          // analytic noise of one wheel residual (rad/s^2 or A)
   double sigma_swing_Nm = 0;                 // analytic noise of one swing residual
+  double swing_step_rad = 0;                 // the swing encoder's quantization step
   int first_row = 2, end_row = 0;            // residual rows k in [first_row, end_row)
   int used_wheel = 0, used_swing = 0;
   // The motion the log's reference asks for (DESIGN.md §4 columns s_d .. u6_d), with the currents
