@@ -331,7 +331,7 @@ Information ComputeInformation(const ceres::CRSMatrix& J, const std::vector<doub
   // a cluster with leverage above kMaxLeverage contributes the noise model's Z_c'Z_c (the whitened
   // residuals' unit variance) instead of scores.
   constexpr double kMaxLeverage = 0.9;
-  Eigen::MatrixXd modelled = Eigen::MatrixXd::Zero(n, n);
+  Eigen::MatrixXd modelled = Eigen::MatrixXd::Zero(n, n), modelled_swing = Eigen::MatrixXd::Zero(n, n);
   const int min_rows = 2 * (2 * lags + 1);
   std::vector<std::pair<std::size_t, std::size_t>> clusters;  // [first, last) of layout
   for (std::size_t q = 0; q < layout.size();) {
@@ -366,6 +366,11 @@ Information ComputeInformation(const ceres::CRSMatrix& J, const std::vector<doub
       const Eigen::VectorXcd lev = X.eigenvalues();
       if (!(lev.cwiseAbs().maxCoeff() < kMaxLeverage)) {
         modelled.noalias() += Zb.transpose() * Zb;
+        int q = 0;
+        for (std::size_t t = first; t < last; ++t)
+          for (int k = layout[t].a; k < layout[t].b; ++k)
+            for (int ch = 0; ch < layout[t].channels; ++ch, ++q)
+              if (ch == 2) modelled_swing.noalias() += Zb.row(q).transpose() * Zb.row(q);
         offset += m;
         continue;
       }
@@ -405,7 +410,7 @@ Information ComputeInformation(const ceres::CRSMatrix& J, const std::vector<doub
       T.noalias() += w * (C + C.transpose());
     }
   }
-  info.swing_scores = S;
+  info.swing_scores = S + modelled_swing;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Sw);
   S += es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
   info.meat = S + modelled + prior;

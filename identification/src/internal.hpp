@@ -74,8 +74,9 @@ void EvaluateOrdered(ceres::Problem* problem, const std::vector<ceres::ResidualB
 // With instruments Z (rows as EvaluateOrdered's, of the same problem built on instrument data):
 // "fisher" is G = Z'J over the data rows plus P (not symmetric), the scores are z_k r_k, and the
 // instrumental-variables covariance is G^-1 M G^-T (lags = 0: M = Z'Z + P).
-// swing_scores: the part of meat from the swing rows' scores (zero with lags = 0), for an
-// estimator that models that part instead (the equation error's swing quantization).
+// swing_scores: the part of meat from the swing rows (their scores, and their Z'Z in a cluster on
+// the leverage fallback; zero with lags = 0), for an estimator that models that part instead (the
+// equation error's swing quantization).
 struct Information {
   Eigen::MatrixXd fisher, meat, swing_scores;
 };

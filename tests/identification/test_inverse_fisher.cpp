@@ -163,3 +163,42 @@ TEST(ComputeInformation, OneClusterAloneKeepsTheNoiseModel) {
 }
 
 }  // namespace
+
+namespace {
+
+// The swing rows' part of the meat (Information::swing_scores, which the equation error's
+// swing_covariance: quantization replaces) includes their Z'Z where a cluster takes the leverage
+// fallback: a parameter seen only by the swing rows of one cluster has all of its meat there.
+TEST(ComputeInformation, SwingPartIncludesTheFallbackClusters) {
+  constexpr int kRows = 200, kP = 2;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n01;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(3 * kRows, kP);
+  for (int k = 0; k < kRows; ++k) {
+    for (int c = 0; c < 3; ++c) A(3 * k + c, 0) = 1.0 + 0.5 * n01(rng);
+    if (k >= 60 && k < 64) A(3 * k + 2, 1) = 2.0 + n01(rng);  // swing rows of one cluster only
+  }
+  ceres::CRSMatrix J;
+  J.num_rows = static_cast<int>(A.rows());
+  J.num_cols = kP;
+  J.rows.push_back(0);
+  for (int i = 0; i < A.rows(); ++i) {
+    for (int j = 0; j < kP; ++j) {
+      if (A(i, j) == 0) continue;
+      J.cols.push_back(j);
+      J.values.push_back(A(i, j));
+    }
+    J.rows.push_back(static_cast<int>(J.cols.size()));
+  }
+  std::vector<wmrid::id::detail::BlockLayout> layout;
+  for (int a = 0; a < kRows; a += 50) layout.push_back({0, a, a + 50, 3});
+  std::vector<double> res(static_cast<std::size_t>(A.rows()));
+  for (double& r : res) r = n01(rng);
+  const auto info = wmrid::id::detail::ComputeInformation(J, res, layout, kP, 4);
+  double zz = 0;
+  for (int k = 60; k < 64; ++k) zz += A(3 * k + 2, 1) * A(3 * k + 2, 1);
+  EXPECT_NEAR(info.meat(1, 1), zz, 1e-9 * zz);
+  EXPECT_NEAR(info.swing_scores(1, 1), zz, 1e-9 * zz);
+}
+
+}  // namespace
