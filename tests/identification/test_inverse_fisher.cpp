@@ -98,6 +98,23 @@ TEST(InverseFisher, RefusesWhatIsNotPositiveDefinite) {
 // over 400 draws against the exact one, per parameter.
 namespace {
 
+// A dense matrix as Ceres' compressed rows (its nonzero entries).
+ceres::CRSMatrix Crs(const Eigen::MatrixXd& A) {
+  ceres::CRSMatrix J;
+  J.num_rows = static_cast<int>(A.rows());
+  J.num_cols = static_cast<int>(A.cols());
+  J.rows.push_back(0);
+  for (int i = 0; i < A.rows(); ++i) {
+    for (int j = 0; j < A.cols(); ++j) {
+      if (A(i, j) == 0) continue;
+      J.cols.push_back(j);
+      J.values.push_back(A(i, j));
+    }
+    J.rows.push_back(static_cast<int>(J.cols.size()));
+  }
+  return J;
+}
+
 Eigen::VectorXd SandwichOverExact(int rare_clusters) {
   constexpr int kRows = 600, kP = 3, kLags = 4, kDraws = 400;
   std::mt19937 rng(5);
@@ -110,18 +127,7 @@ Eigen::VectorXd SandwichOverExact(int rare_clusters) {
       if (k % 100 >= 20 && k % 100 < 24 && k / 100 < rare_clusters) A(2 * k + c, 2) = 3.0 * (1 + 0.2 * n01(rng));
     }
   }
-  ceres::CRSMatrix J;
-  J.num_rows = static_cast<int>(A.rows());
-  J.num_cols = kP;
-  J.rows.push_back(0);
-  for (int i = 0; i < A.rows(); ++i) {
-    for (int j = 0; j < kP; ++j) {
-      if (A(i, j) == 0) continue;
-      J.cols.push_back(j);
-      J.values.push_back(A(i, j));
-    }
-    J.rows.push_back(static_cast<int>(J.cols.size()));
-  }
+  const ceres::CRSMatrix J = Crs(A);
   std::vector<wmrid::id::detail::BlockLayout> layout;
   for (int a = 0; a < kRows; a += 50) layout.push_back({0, a, a + 50, 2});
   const Eigen::MatrixXd exact = (A.transpose() * A).inverse();
@@ -178,18 +184,7 @@ TEST(ComputeInformation, SwingPartIncludesTheFallbackClusters) {
     for (int c = 0; c < 3; ++c) A(3 * k + c, 0) = 1.0 + 0.5 * n01(rng);
     if (k >= 60 && k < 64) A(3 * k + 2, 1) = 2.0 + n01(rng);  // swing rows of one cluster only
   }
-  ceres::CRSMatrix J;
-  J.num_rows = static_cast<int>(A.rows());
-  J.num_cols = kP;
-  J.rows.push_back(0);
-  for (int i = 0; i < A.rows(); ++i) {
-    for (int j = 0; j < kP; ++j) {
-      if (A(i, j) == 0) continue;
-      J.cols.push_back(j);
-      J.values.push_back(A(i, j));
-    }
-    J.rows.push_back(static_cast<int>(J.cols.size()));
-  }
+  const ceres::CRSMatrix J = Crs(A);
   std::vector<wmrid::id::detail::BlockLayout> layout;
   for (int a = 0; a < kRows; a += 50) layout.push_back({0, a, a + 50, 3});
   std::vector<double> res(static_cast<std::size_t>(A.rows()));
