@@ -266,12 +266,12 @@ Eigen::MatrixXd SwingQuantizationMeat(const ParamTable& table, const std::vector
     const int rows = static_cast<int>(run.size());
     const double s2 = run.swing_step_rad * run.swing_step_rad / 12.0;
     auto ok = [&run](int i) { return run.swing_ok[static_cast<std::size_t>(i)] != 0; };
+    RawRows(table, x.data(), run, run.first_row, run.end_row, e0);  // unperturbed, once (rows are local)
     for (int j = 0; j < rows; ++j) {
       // Raw rows j - 4 .. j + 4 depend on zeta_j (stencils +-2, Numerov +-2), whitened rows h more.
       const int klo = std::max(run.first_row, j - 4), khi = std::min(run.end_row, j + 5 + h);
       if (klo >= khi) continue;
       const int lo = std::max(run.first_row, klo - h);
-      RawRows(table, x.data(), run, lo, khi, e0);
       const auto uj = static_cast<std::size_t>(j);
       const double zj = run.zeta[uj];
       double keep_u7[5], keep_a7[5];
@@ -294,7 +294,7 @@ Eigen::MatrixXd SwingQuantizationMeat(const ParamTable& table, const std::vector
       for (int k = klo; k < khi; ++k) {
         const int zi = zrow[r][static_cast<std::size_t>(k)];
         if (!ok(k) || zi < 0) continue;
-        const double dw = (Whiten(e1[2], lo, k, nz, ok) - Whiten(e0[2], lo, k, nz, ok)) / kStep;
+        const double dw = (Whiten(e1[2], lo, k, nz, ok) - Whiten(e0[2], run.first_row, k, nz, ok)) / kStep;
         detail::CrsRow(Z, zi, &zr);
         v += zr * dw;
       }
