@@ -316,9 +316,16 @@ void RunIdentify(const IdentifyArgs& a) {
   }
 
   // Validation by simulation, and the residual autocorrelation of the fitted runs.
+  // A run's swing offset (the equation error's, which the output error holds): the sensor's, the
+  // same for both parameter sets; none for held-out runs.
+  auto swing_offset = [&start](const RunData& d, double none) {
+    if (!d.used) return none;
+    const auto i = static_cast<std::size_t>(d.index);
+    return i < start.swing_offset_rad.size() && std::isfinite(start.swing_offset_rad[i]) ? start.swing_offset_rad[i] : none;
+  };
   for (auto& d : runs) {
-    d.identified = id::SimulateLoggedInput(d.log, res.identified);
-    d.nominal = id::SimulateLoggedInput(d.log, reference);
+    d.identified = id::SimulateLoggedInput(d.log, res.identified, swing_offset(d, 0.0));
+    d.nominal = id::SimulateLoggedInput(d.log, reference, swing_offset(d, 0.0));
     if (!d.used) continue;
     for (int c = 0; c < 3; ++c) {
       const auto& w = res.whitened[c][static_cast<std::size_t>(d.index)];
@@ -404,6 +411,10 @@ void RunIdentify(const IdentifyArgs& a) {
       // Rows the estimate uses: equation-error residual rows, or rows the shooting segments measure.
       f["wheel_rows"] = output_error ? FiniteCount(res.residuals[i].left) : c.used_wheel;
       f["swing_rows"] = output_error ? FiniteCount(res.residuals[i].swing) : c.used_swing;
+      if (std::isfinite(swing_offset(d, NAN))) {
+        f["swing_offset_rad"]["value"] = start.swing_offset_rad[i];
+        f["swing_offset_rad"]["std"] = start.swing_offset_std_rad[i];
+      }
     }
     for (int ch = 0; ch < 3; ++ch) {
       if (ch == id::kFitSwing && d.identified.channel[ch].empty()) continue;
@@ -489,6 +500,11 @@ void RunIdentify(const IdentifyArgs& a) {
     }
     tx << "\n";
     if (!d.used) continue;
+    if (std::isfinite(swing_offset(d, NAN))) {
+      const auto i = static_cast<std::size_t>(d.index);
+      tx << "      swing offset (logged less pendulum angle" << (output_error ? ", from the equation error, held" : "")
+         << "): " << Num(start.swing_offset_rad[i], 4) << " ± " << Num(start.swing_offset_std_rad[i], 2) << " rad\n";
+    }
     for (int ch = 0; ch < 3; ++ch) {
       if (d.acf_n[ch] == 0) continue;
       const double band = 1.96 / std::sqrt(static_cast<double>(d.acf_n[ch]));

@@ -35,9 +35,12 @@ wheel_difference_span: 3
 # wheel rows used only while every wheel rolls faster than this
 min_contact_speed_mps: 0.01
 # AR order of an optional whitening pass (0: none); rows of the sandwich covariance's flat-top kernel
-# swing_covariance: kernel (the swing rows' scores, Bartlett: conservative) | quantization (from the
-# swing encoder's step: honest about the noise, which shows the swing estimates' -0.03 % bias)
-noise: { ar_order: 2, hac_lags: 12, swing_covariance: kernel }
+# swing_covariance: quantization (the swing rows' part of it from the swing encoder's step: sigma
+# 0.93-0.94 of the spread over 50 seeds) | kernel (their scores, Bartlett: 3-4x too wide)
+noise: { ar_order: 2, hac_lags: 12, swing_covariance: quantization }
+# per_run: a constant offset of each run's logged swing angle (the encoder's zero; the floor
+# quantization, half a count low) estimated beside the parameters | none: the logged angle is the angle
+swing_offset: per_run
 # none | huber | cauchy (scale in whitened units)
 robust_loss: { type: none, scale: 3.0 }
 identifiability: { max_relative_std: 0.10, weak_relative_std: 0.03 }

@@ -231,13 +231,19 @@ bool ParameterCovariance(ceres::Problem* problem, const double* x, int n, int th
 
 void EvaluateOrdered(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks, double* x, int threads,
                      std::vector<double>* residuals, ceres::CRSMatrix* jacobian) {
+  EvaluateOrdered(problem, blocks, std::vector<double*>{x}, threads, residuals, jacobian);
+}
+
+void EvaluateOrdered(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks,
+                     const std::vector<double*>& parameters, int threads, std::vector<double>* residuals,
+                     ceres::CRSMatrix* jacobian) {
   std::vector<ceres::ResidualBlockId> all, order(blocks);
   problem->GetResidualBlocks(&all);
   const std::set<ceres::ResidualBlockId> data(blocks.begin(), blocks.end());
   for (ceres::ResidualBlockId b : all)
     if (data.count(b) == 0) order.push_back(b);
   ceres::Problem::EvaluateOptions eo;
-  eo.parameter_blocks = {x};
+  eo.parameter_blocks = parameters;
   eo.residual_blocks = order;
   eo.apply_loss_function = true;
   eo.num_threads = std::max(1, threads);
@@ -254,10 +260,47 @@ void CrsRow(const ceres::CRSMatrix& J, int i, Eigen::VectorXd* row) {
 Information ComputeInformation(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks,
                                const std::vector<BlockLayout>& layout, double* x, int n, int lags,
                                const ceres::CRSMatrix* instruments, int threads) {
+  return ComputeInformation(problem, blocks, layout, std::vector<double*>{x}, n, lags, instruments, threads);
+}
+
+Information ComputeInformation(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks,
+                               const std::vector<BlockLayout>& layout, const std::vector<double*>& parameters, int n,
+                               int lags, const ceres::CRSMatrix* instruments, int threads) {
   std::vector<double> res;
   ceres::CRSMatrix J;
-  EvaluateOrdered(problem, blocks, x, threads, &res, &J);
+  EvaluateOrdered(problem, blocks, parameters, threads, &res, &J);
   return ComputeInformation(J, res, layout, n, lags, instruments);
+}
+
+Information Marginal(const Information& full, int n) {
+  const auto N = full.fisher.rows();
+  if (n >= N) return full;
+  std::vector<int> keep;  // nuisance columns with information
+  const double dmax = full.fisher.diagonal().tail(N - n).cwiseAbs().maxCoeff();
+  for (int j = n; j < N; ++j)
+    if (std::abs(full.fisher(j, j)) > 1e-12 * dmax && dmax > 0) keep.push_back(j);
+  const int m = static_cast<int>(keep.size());
+  Eigen::MatrixXd Gxd(n, m), Gdx(m, n), Gdd(m, m);
+  for (int a = 0; a < m; ++a) {
+    Gxd.col(a) = full.fisher.block(0, keep[static_cast<std::size_t>(a)], n, 1);
+    Gdx.row(a) = full.fisher.block(keep[static_cast<std::size_t>(a)], 0, 1, n);
+    for (int b = 0; b < m; ++b)
+      Gdd(a, b) = full.fisher(keep[static_cast<std::size_t>(a)], keep[static_cast<std::size_t>(b)]);
+  }
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n, N);
+  L.leftCols(n).setIdentity();
+  Information out;
+  out.fisher = full.fisher.topLeftCorner(n, n);
+  if (m > 0) {
+    const Eigen::FullPivLU<Eigen::MatrixXd> lu(Gdd);
+    const Eigen::MatrixXd K = Gxd * lu.inverse();  // Gxd Gdd^-1, n x m
+    out.fisher -= K * Gdx;
+    for (int a = 0; a < m; ++a) L.col(keep[static_cast<std::size_t>(a)]) = -K.col(a);
+  }
+  out.meat = L * full.meat * L.transpose();
+  out.swing_scores = full.swing_scores.size() ? Eigen::MatrixXd(L * full.swing_scores * L.transpose())
+                                              : Eigen::MatrixXd::Zero(n, n);
+  return out;
 }
 
 Information ComputeInformation(const ceres::CRSMatrix& J, const std::vector<double>& res,
@@ -450,8 +493,7 @@ void AssembleEstimates(const ParamTable& table, const std::vector<double>& x, co
   r->parameters.clear();
   r->estimated_names.clear();
   r->not_identifiable.clear();
-  r->warnings.clear();
-  r->identified_std.std.clear();
+  r->identified_std.std.clear();  // r->warnings are kept: the estimator's own come first
   r->covariance = cov;
   const int n = table.num_estimated();
   std::vector<int> pos(table.entries().size(), -1);

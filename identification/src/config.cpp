@@ -85,7 +85,8 @@ IdentifyConfig ReadIdentifyConfig(const std::string& path) {
   IdentifyConfig c = DefaultConfig();
   if (root.isNone() || root.empty()) return c;
   rd.Keys(root, "", {"parameters", "distribution", "current", "robust_loss", "noise", "min_contact_speed_mps",
-                     "identifiability", "chunk_samples", "wheel_difference_span", "residual_form", "instruments", "solver", "output_error", "description"});
+                     "identifiability", "chunk_samples", "wheel_difference_span", "residual_form", "instruments", "solver", "output_error", "description",
+                     "swing_offset"});
   if (!root["parameters"].isNone()) {
     const cv::FileNode ps = root["parameters"];
     if (!ps.isSeq()) rd.Fail("parameters", "expected a list of {name, status[, value, std]}");
@@ -114,6 +115,8 @@ IdentifyConfig ReadIdentifyConfig(const std::string& path) {
       c.parameters.push_back(s);
     }
   }
+  if (!root["swing_offset"].isNone())
+    c.swing_offset = rd.OneOf(root["swing_offset"], "swing_offset", {"per_run", "none"}) == "per_run";
   if (!root["distribution"].isNone())
     c.distribution = rd.OneOf(root["distribution"], "distribution", {"scale", "body"}) == "scale" ? Distribution::kScale
                                                                                               : Distribution::kBody;

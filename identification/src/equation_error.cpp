@@ -18,16 +18,22 @@ namespace wmrid::id {
 namespace {
 
 constexpr int kMinRows = 10;
+// Jet width of the residual blocks: the 8 estimated parameters of the default config in one pass,
+// a run's swing offset in a second. Measured on the shipped runs (bench EquationErrorShipped,
+// median of 5): a width of 9, one pass for both, 85.5 ms; 8, 77.5 ms. (A one-wide Jet for the
+// offset's column after the 8-wide pass was no faster: CPU 139-159 ms against 130-151, interleaved.)
+constexpr int kStride = 8;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Raw residuals of the rows k in [lo, hi) of `run` (see identify.hpp): e[c][k - lo], c = left,
-// right, swing. Rows outside the masks are left at zero. Flattened (internal.hpp): with every Jet
+// right, swing; the swing angle is the logged one less the run's swing offset. Rows outside the
+// masks are left at zero. Flattened (internal.hpp): with every Jet
 // operation of the model inlined here, a Jacobian evaluation of the shipped runs takes 5 ms instead
 // of 18 (GCC left the 8-wide Jet arithmetic of the wheel loads as calls). Inlining changes no
 // result: no FMA contraction, no fast-math.
 template <typename T>
-WMRID_FLATTEN void RawRows(const ParamTable& table, const T* x, const ConditionedRun& run, int lo, int hi,
-             std::vector<T> e[3]) {
+WMRID_FLATTEN void RawRows(const ParamTable& table, const T* x, const T& swing_offset, const ConditionedRun& run,
+                           int lo, int hi, std::vector<T> e[3]) {
   const RobotParams<T> p = table.Make<T>(x, run.load);
   const int jlo = std::max(lo - 2, run.first_row - 2), jhi = std::min(hi + 1, run.end_row + 1);  // model rows, inclusive
   for (auto* v : {&e[0], &e[1], &e[2]}) v->assign(static_cast<std::size_t>(hi - lo), T(0));
@@ -42,7 +48,7 @@ WMRID_FLATTEN void RawRows(const ParamTable& table, const T* x, const Conditione
     const bool wheel_row = j >= lo && j < hi && run.wheel_ok[uj];
     if (!wheel_row && !run.swing) continue;
     Motion<T> m;
-    m.swing_rad = T(run.zeta[uj]);
+    m.swing_rad = T(run.zeta[uj]) - swing_offset;
     BodyFromWheelRates(p, T(run.wl[uj]), T(run.wr[uj]), &m.u[0], &m.u[1]);
     m.u[2] = T(run.u7[uj]);
     Vec3<T> ud;
@@ -88,18 +94,21 @@ T Whiten(const std::vector<T>& e, int lo, int k, const ChannelNoise& nz, Ok ok) 
   return w / T(nz.sigma[static_cast<std::size_t>(h)]);
 }
 
-// One residual block: the whitened residuals of rows [a, b) of one run, all channels.
+// One residual block: the whitened residuals of rows [a, b) of one run, all channels, at the
+// estimated parameters x and the run's swing offset [rad]: with_offset, the second parameter
+// block; else 0.
 struct ChunkResidual {
   const ParamTable* table;
   const ConditionedRun* run;
   const RunNoise* noise;
   int a, b, history;
+  bool with_offset;
 
   template <typename T>
-  bool operator()(T const* const* x, T* residuals) const {
+  bool Eval(const T* x, const T& offset, T* residuals) const {
     const int lo = std::max(a - history, run->first_row);
     std::vector<T> e[3];
-    RawRows(*table, x[0], *run, lo, b, e);
+    RawRows(*table, x, offset, *run, lo, b, e);
     const int nch = run->swing ? 3 : 2;
     for (int k = a; k < b; ++k) {
       for (int c = 0; c < nch; ++c) {
@@ -114,30 +123,63 @@ struct ChunkResidual {
     }
     return true;
   }
+  template <typename T>
+  bool operator()(T const* const* x, T* residuals) const {
+    return Eval(x[0], with_offset ? x[1][0] : T(0), residuals);
+  }
 
   static ceres::CostFunction* Create(const ParamTable* table, const ConditionedRun* run, const RunNoise* noise,
-                                     int a, int b) {
-    int history = 0;
-    for (const auto& c : noise->channel) history = std::max(history, c.order());
-    auto* f = new ceres::DynamicAutoDiffCostFunction<ChunkResidual, 8>(
-        new ChunkResidual{table, run, noise, a, b, history});
-    f->AddParameterBlock(table->num_estimated());
-    f->SetNumResiduals((b - a) * (run->swing ? 3 : 2));
-    return f;
-  }
+                                     int a, int b, bool with_offset);
 };
+
+ceres::CostFunction* ChunkResidual::Create(const ParamTable* table, const ConditionedRun* run, const RunNoise* noise,
+                                           int a, int b, bool with_offset) {
+  int history = 0;
+  for (const auto& c : noise->channel) history = std::max(history, c.order());
+  const ChunkResidual f{table, run, noise, a, b, history, with_offset};
+  auto* d = new ceres::DynamicAutoDiffCostFunction<ChunkResidual, kStride>(new ChunkResidual(f));
+  d->AddParameterBlock(table->num_estimated());
+  if (with_offset) d->AddParameterBlock(1);
+  d->SetNumResiduals((b - a) * (run->swing ? 3 : 2));
+  return d;
+}
 
 struct Built {
   std::unique_ptr<ceres::Problem> problem;
   std::vector<ceres::ResidualBlockId> data_blocks;
   std::vector<detail::BlockLayout> layout;  // one per data block
   int residuals = 0;
+  // The parameter blocks in the order of the Jacobian's columns: x, then the swing offsets of the
+  // runs that have one (offset_column: its column, or -1).
+  std::vector<double*> parameters;
+  std::vector<int> offset_column;
 };
 
+// The runs whose swing offset is estimated (config.swing_offset): those with a logged swing.
+bool HasOffset(const ConditionedRun& run, const IdentifyConfig& config) { return config.swing_offset && run.swing; }
+
+// A swing offset starts at the mean logged angle (the pendulum swings about its rest) and stays
+// within kSwingOffsetRange of it: where the data cannot tell the offset (a first moment near zero
+// takes the angle out of the equation) it wandered to -34316 rad, a pendulum upside down.
+constexpr double kSwingOffsetRange = 0.2;  // rad
+double SwingOffsetStart(const ConditionedRun& run) {
+  double sum = 0;
+  int n = 0;
+  for (int k = run.first_row; k < run.end_row; ++k) {
+    sum += run.zeta[static_cast<std::size_t>(k)];
+    ++n;
+  }
+  return n > 0 ? sum / n : 0.0;
+}
+
+// offsets: one per run (held at 0 for runs without HasOffset).
 Built BuildProblem(const ParamTable& table, const std::vector<ConditionedRun>& runs,
-                   const std::vector<RunNoise>& noise, const IdentifyConfig& config, double* x) {
+                   const std::vector<RunNoise>& noise, const IdentifyConfig& config, double* x,
+                   std::vector<double>* offsets) {
   Built out;
   out.problem = std::make_unique<ceres::Problem>();
+  out.parameters = {x};
+  out.offset_column.assign(runs.size(), -1);
   ceres::LossFunction* loss = nullptr;
   if (config.robust_loss == "huber") loss = new ceres::HuberLoss(config.robust_scale);
   if (config.robust_loss == "cauchy") loss = new ceres::CauchyLoss(config.robust_scale);
@@ -150,9 +192,18 @@ Built BuildProblem(const ParamTable& table, const std::vector<ConditionedRun>& r
       for (int k = a; k < b && !any; ++k)
         any = run.wheel_ok[static_cast<std::size_t>(k)] || run.swing_ok[static_cast<std::size_t>(k)];
       if (!any) continue;
-      ceres::CostFunction* f = ChunkResidual::Create(&table, &run, &noise[r], a, b);
+      const bool off = HasOffset(run, config);
+      ceres::CostFunction* f = ChunkResidual::Create(&table, &run, &noise[r], a, b, off);
       out.residuals += f->num_residuals();
-      out.data_blocks.push_back(out.problem->AddResidualBlock(f, loss, x));
+      std::vector<double*> blocks = {x};
+      if (off) {
+        blocks.push_back(&(*offsets)[r]);
+        if (out.offset_column[r] < 0) {
+          out.offset_column[r] = table.num_estimated() + static_cast<int>(out.parameters.size()) - 1;
+          out.parameters.push_back(&(*offsets)[r]);
+        }
+      }
+      out.data_blocks.push_back(out.problem->AddResidualBlock(f, loss, blocks));
       out.layout.push_back(detail::BlockLayout{static_cast<int>(r), a, b, run.swing ? 3 : 2});
     }
   }
@@ -161,6 +212,12 @@ Built BuildProblem(const ParamTable& table, const std::vector<ConditionedRun>& r
     return out;
   }
   detail::AddBoundsAndPriors(table, x, out.problem.get());
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    if (out.offset_column[r] < 0) continue;
+    const double c = SwingOffsetStart(runs[r]);
+    out.problem->SetParameterLowerBound(&(*offsets)[r], 0, c - kSwingOffsetRange);
+    out.problem->SetParameterUpperBound(&(*offsets)[r], 0, c + kSwingOffsetRange);
+  }
   return out;
 }
 
@@ -190,8 +247,9 @@ void SwingDifferences(const std::vector<double>& z, double T, std::vector<double
 // rate at row 2, driven by the reference's body motion where the run has one, else by the
 // measured wheel rates (the swing release: at rest). Rates and accelerations of the drive are
 // interpolated linearly between rows. The instruments of the swing rows (see
-// EstimateEquationError).
-std::vector<double> SimulatedSwing(const ConditionedRun& run, const RobotParams<double>& p) {
+// EstimateEquationError). Angles as logged: the swing simulated from the logged angle less the
+// run's swing offset, and the offset added back.
+std::vector<double> SimulatedSwing(const ConditionedRun& run, const RobotParams<double>& p, double offset) {
   const std::size_t un = run.zeta.size();
   const double T = run.period_s;
   std::vector<double> u1(un), u6(un), d1(un, 0.0), d6(un, 0.0), z(un, 0.0);
@@ -208,10 +266,10 @@ std::vector<double> SimulatedSwing(const ConditionedRun& run, const RobotParams<
     const Motion<double> m{zeta, Vec3<double>(lerp(u1, j, f), lerp(u6, j, f), rate)};
     return SwingAcceleration(p, m, lerp(d1, j, f), lerp(d6, j, f));
   };
-  double zeta = run.zeta[2], rate = run.u7[2];
+  double zeta = run.zeta[2] - offset, rate = run.u7[2];
   z[0] = run.zeta[0];
   z[1] = run.zeta[1];
-  z[2] = zeta;
+  z[2] = run.zeta[2];
   constexpr int kSteps = 4;
   const double h = T / kSteps;
   for (std::size_t j = 2; j + 1 < un; ++j) {
@@ -224,7 +282,7 @@ std::vector<double> SimulatedSwing(const ConditionedRun& run, const RobotParams<
       zeta += h / 6 * (k1z + 2 * k2z + 2 * k3z + k4z);
       rate += h / 6 * (k1r + 2 * k2r + 2 * k3r + k4r);
     }
-    z[j + 1] = zeta;
+    z[j + 1] = zeta + offset;
   }
   return z;
 }
@@ -241,9 +299,10 @@ std::vector<double> SimulatedSwing(const ConditionedRun& run, const RobotParams<
 // see through the vehicle's accelerations, is left out (the swing release, which determines the
 // swing most, does not move).
 Eigen::MatrixXd SwingQuantizationMeat(const ParamTable& table, const std::vector<double>& x,
-                                      const std::vector<ConditionedRun>& runs, const std::vector<RunNoise>& noise,
+                                      const std::vector<double>& offsets, const std::vector<ConditionedRun>& runs,
+                                      const std::vector<RunNoise>& noise,
                                       const std::vector<detail::BlockLayout>& layout, const ceres::CRSMatrix& Z) {
-  const int n = table.num_estimated();
+  const int n = Z.num_cols;
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n);
   std::vector<std::vector<int>> zrow(runs.size());  // row of Z of run r's swing residual at row k, or -1
   int offset = 0;
@@ -266,7 +325,8 @@ Eigen::MatrixXd SwingQuantizationMeat(const ParamTable& table, const std::vector
     const int rows = static_cast<int>(run.size());
     const double s2 = run.swing_step_rad * run.swing_step_rad / 12.0;
     auto ok = [&run](int i) { return run.swing_ok[static_cast<std::size_t>(i)] != 0; };
-    RawRows(table, x.data(), run, run.first_row, run.end_row, e0);  // unperturbed, once (rows are local)
+    const double off = offsets[r];
+    RawRows(table, x.data(), off, run, run.first_row, run.end_row, e0);  // unperturbed, once (rows are local)
     for (int j = 0; j < rows; ++j) {
       // Raw rows j - 4 .. j + 4 depend on zeta_j (stencils +-2, Numerov +-2), whitened rows h more.
       const int klo = std::max(run.first_row, j - 4), khi = std::min(run.end_row, j + 5 + h);
@@ -284,7 +344,7 @@ Eigen::MatrixXd SwingQuantizationMeat(const ParamTable& table, const std::vector
       for (int i = dlo; i <= dhi; ++i)
         SwingDifferenceAt(run.zeta, run.period_s, static_cast<std::size_t>(i), &run.u7[static_cast<std::size_t>(i)],
                           &run.a7[static_cast<std::size_t>(i)]);
-      RawRows(table, x.data(), run, lo, khi, e1);
+      RawRows(table, x.data(), off, run, lo, khi, e1);
       run.zeta[uj] = zj;
       for (int i = dlo; i <= dhi; ++i) {
         run.u7[static_cast<std::size_t>(i)] = keep_u7[i - dlo];
@@ -303,6 +363,32 @@ Eigen::MatrixXd SwingQuantizationMeat(const ParamTable& table, const std::vector
   }
   return M;
 }
+
+// LU of a square matrix equilibrated by rows, then columns (their largest entries 1): its columns
+// are of different units (kg, kg m^2, rad of a swing offset), so an invertibility test on G itself
+// would follow the units. Solves G y = b and inverts G.
+class EquilibratedLU {
+ public:
+  explicit EquilibratedLU(const Eigen::MatrixXd& G) : dr_(G.rows()), dc_(G.cols()) {
+    for (Eigen::Index i = 0; i < G.rows(); ++i) {
+      const double m = G.row(i).cwiseAbs().maxCoeff();
+      dr_[i] = m > 0 && std::isfinite(m) ? 1 / m : 1.0;
+    }
+    const Eigen::MatrixXd R = dr_.asDiagonal() * G;
+    for (Eigen::Index j = 0; j < G.cols(); ++j) {
+      const double m = R.col(j).cwiseAbs().maxCoeff();
+      dc_[j] = m > 0 && std::isfinite(m) ? 1 / m : 1.0;
+    }
+    lu_.compute(R * dc_.asDiagonal());
+  }
+  bool isInvertible() const { return lu_.isInvertible(); }
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) const { return dc_.asDiagonal() * lu_.solve(dr_.asDiagonal() * b); }
+  Eigen::MatrixXd inverse() const { return dc_.asDiagonal() * lu_.inverse() * dr_.asDiagonal(); }
+
+ private:
+  Eigen::VectorXd dr_, dc_;
+  Eigen::FullPivLU<Eigen::MatrixXd> lu_;
+};
 
 double Sensitivity(const RobotParams<double>& p, double al, double ar, bool left) {
   Motion<double> m{0.0, Vec3<double>(0.3, 0.0, 0.0)};
@@ -411,7 +497,9 @@ std::vector<ConditionedRun> ConditionRuns(const std::vector<RunLog>& logs, const
       c.wr[j] = rr / T;
     }
     if (log.has_desired()) {
-      // Reference wheel motion and the model currents for it (the load swing as measured).
+      // Reference wheel motion and the model currents for it (the load swing as measured, less its
+      // offset's start value where one is estimated: a shifted encoder zero changes nothing).
+      const double zeta0 = HasOffset(c, config) ? SwingOffsetStart(c) : 0.0;
       for (auto* v : {&c.ref_wl, &c.ref_wr, &c.ref_al, &c.ref_ar, &c.ref_cur_l, &c.ref_cur_r}) v->assign(un, 0.0);
       std::vector<double> ril(un, 0.0), rir(un, 0.0);
       for (std::size_t j = 0; j < un; ++j) {
@@ -421,7 +509,7 @@ std::vector<ConditionedRun> ConditionRuns(const std::vector<RunLog>& logs, const
       }
       for (std::size_t j = 1; j + 1 < un; ++j) {
         Motion<double> m;
-        m.swing_rad = c.zeta[j];
+        m.swing_rad = c.swing ? c.zeta[j] - zeta0 : 0.0;
         m.u = Vec3<double>(log.u1_d_mps[j], log.u6_d_radps[j], c.u7[j]);
         const Vec3<double> ud((log.u1_d_mps[j + 1] - log.u1_d_mps[j - 1]) / (2 * T),
                               (log.u6_d_radps[j + 1] - log.u6_d_radps[j - 1]) / (2 * T), c.a7[j]);
@@ -489,8 +577,8 @@ std::vector<ConditionedRun> ConditionRuns(const std::vector<RunLog>& logs, const
 }
 
 ceres::CostFunction* MakeEquationErrorCost(const ParamTable* table, const ConditionedRun* run, const RunNoise* noise,
-                                           int a, int b) {
-  return ChunkResidual::Create(table, run, noise, a, b);
+                                           int a, int b, bool with_swing_offset) {
+  return ChunkResidual::Create(table, run, noise, a, b, with_swing_offset && run->swing);
 }
 
 RunNoise AnalyticNoise(const ConditionedRun& run) {
@@ -546,10 +634,11 @@ ChannelNoise FitArNoise(const std::vector<double>& raw, int order, double fallba
   return nz;
 }
 
-RawResiduals EvaluateRaw(const ParamTable& table, const std::vector<double>& x, const ConditionedRun& run) {
+RawResiduals EvaluateRaw(const ParamTable& table, const std::vector<double>& x, const ConditionedRun& run,
+                         double swing_offset_rad) {
   const int n = static_cast<int>(run.size());
   std::vector<double> e[3];
-  RawRows(table, x.data(), run, run.first_row, run.end_row, e);
+  RawRows(table, x.data(), swing_offset_rad, run, run.first_row, run.end_row, e);
   RawResiduals out;
   std::vector<double>* dst[3] = {&out.left, &out.right, &out.swing};
   for (int c = 0; c < 3; ++c) {
@@ -595,13 +684,20 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
   std::vector<RunNoise> noise;
   for (const auto& r : runs) noise.push_back(AnalyticNoise(r));
   std::vector<double> x = table.InitialValues();
+  // The runs' swing offsets (HasOffset), nuisance parameters estimated with x: columns after x's
+  // in every Jacobian (Built::offset_column), marginalized out of what is reported of x
+  // (detail::Marginal).
+  std::vector<double> off(runs.size(), 0.0);
+  for (std::size_t r = 0; r < runs.size(); ++r)
+    if (HasOffset(runs[r], config)) off[r] = SwingOffsetStart(runs[r]);
+  auto columns = [&](const Built& b) { return table.num_estimated() + static_cast<int>(b.parameters.size()) - 1; };
 
   // Pass 1 (with an AR noise model only): analytic noise levels, then the AR noise of its residuals.
   IdentifyResult res;
   std::vector<std::string> dropped, directions;
   int total_iterations = 0;
   if (config.ar_order > 0) {
-    Built b1 = BuildProblem(table, runs, noise, config, x.data());
+    Built b1 = BuildProblem(table, runs, noise, config, x.data(), &off);
     if (b1.data_blocks.empty())
       throw NotIdentifiable("no sample is usable: the robot never moves faster than min_contact_speed_mps and no swing is logged");
     // Only the residuals' correlation is taken from this pass: it stops at 1e-6 relative changes.
@@ -612,7 +708,7 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
     if (!s1.IsSolutionUsable()) throw NotIdentifiable("the first equation-error pass failed: " + s1.message);
     total_iterations += s1.iterations.empty() ? 0 : static_cast<int>(s1.iterations.size()) - 1;
     for (std::size_t r = 0; r < runs.size(); ++r) {
-      const RawResiduals raw = EvaluateRaw(table, x, runs[r]);
+      const RawResiduals raw = EvaluateRaw(table, x, runs[r], off[r]);
       noise[r].channel[0] = FitArNoise(raw.left, config.ar_order, runs[r].sigma_wheel_A[0]);
       noise[r].channel[1] = FitArNoise(raw.right, config.ar_order, runs[r].sigma_wheel_A[1]);
       noise[r].channel[2] = FitArNoise(raw.swing, config.ar_order, runs[r].sigma_swing_Nm);
@@ -641,12 +737,12 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
   // the controller's corrections excite, and solve again.
   ceres::Solver::Summary s2;
   Built b2;
-  detail::Information info;
+  detail::Information info, info_full;  // of x alone (the offsets marginalized), of all columns
   const int threads = config.solver.threads;
-  // The logged runs' Jacobian at the least-squares estimate (and the x it was evaluated at), kept
-  // for the instrumental-variables refinement; Z: the instruments.
+  // The logged runs' Jacobian at the least-squares estimate (and the x and offsets it was evaluated
+  // at), kept for the instrumental-variables refinement; Z: the instruments.
   ceres::CRSMatrix J_ls, Z;
-  std::vector<double> x_at_J;
+  std::vector<double> x_at_J, off_at_J;
   // Fix the named parameters at their starting values (not identifiable) and go on without them.
   auto fix_parameters = [&](const std::vector<std::string>& fix) {
     std::vector<double> keep;
@@ -663,6 +759,8 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
     }
     table = next;
     x = keep;
+    for (std::size_t r = 0; r < runs.size(); ++r)  // the offsets start afresh too
+      if (HasOffset(runs[r], config)) off[r] = SwingOffsetStart(runs[r]);
     if (table.num_estimated() == 0) {
       std::string list;
       for (const auto& d : directions) list += "\n  " + d;
@@ -673,27 +771,33 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
   // in place of their scores' kernel estimate; z the rows of `rows` (J, or the instruments).
   auto model_swing = [&](detail::Information* inf, const ceres::CRSMatrix& rows, const std::vector<double>& at) {
     if (config.hac_lags <= 0 || !config.swing_quantization_covariance) return;
-    inf->meat += SwingQuantizationMeat(table, at, runs, noise, b2.layout, rows) - inf->swing_scores;
+    inf->meat += SwingQuantizationMeat(table, at, off, runs, noise, b2.layout, rows) - inf->swing_scores;
   };
-  Eigen::MatrixXd cov;
+  // The least-squares information at x and the offsets, of all columns and of x alone.
+  auto ls_information = [&]() {
+    std::vector<double> r_ls;
+    detail::EvaluateOrdered(b2.problem.get(), b2.data_blocks, b2.parameters, threads, &r_ls, &J_ls);
+    x_at_J = x;
+    off_at_J = off;
+    info_full = detail::ComputeInformation(J_ls, r_ls, b2.layout, columns(b2), config.hac_lags);
+    model_swing(&info_full, J_ls, x);
+    info = detail::Marginal(info_full, table.num_estimated());
+  };
+  Eigen::MatrixXd cov, cov_full;  // of x; of all columns
   std::string estimator, bound_note;
   // Passes: least squares with its identifiability loop, then the instrumental variables; a
   // parameter the instruments leave undetermined is fixed and the whole fit repeated.
   for (int pass = 0;; ++pass) {
   bound_note.clear();
   for (int round = 0;; ++round) {
-    b2 = BuildProblem(table, runs, noise, config, x.data());
+    b2 = BuildProblem(table, runs, noise, config, x.data(), &off);
     if (b2.data_blocks.empty())
       throw NotIdentifiable("no sample is usable: the robot never moves faster than min_contact_speed_mps and no swing is logged");
     s2 = Solve(b2.problem.get(), config);
     total_iterations += s2.iterations.empty() ? 0 : static_cast<int>(s2.iterations.size()) - 1;
     if (!s2.IsSolutionUsable()) throw NotIdentifiable("the equation-error solve failed: " + s2.message);
     Eigen::VectorXd sv;
-    std::vector<double> r_ls;
-    detail::EvaluateOrdered(b2.problem.get(), b2.data_blocks, x.data(), threads, &r_ls, &J_ls);
-    x_at_J = x;
-    info = detail::ComputeInformation(J_ls, r_ls, b2.layout, table.num_estimated(), config.hac_lags);
-    model_swing(&info, J_ls, x);
+    ls_information();
     std::vector<std::string> fix =
         detail::Unidentifiable(info, x.data(), table, config.max_relative_std, &directions, &sv);
     res.singular_values = sv;
@@ -702,12 +806,14 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
       // logged motion: a parameter the reference leaves undetermined (relative std above
       // max_relative_std) that the logged motion determines 3 times better is excited only by the
       // corrections.
-      Built br = BuildProblem(table, by_reference, noise, config, x.data());
+      Built br = BuildProblem(table, by_reference, noise, config, x.data(), &off);
       if (!br.data_blocks.empty()) {
         std::vector<double> r_ref;
         ceres::CRSMatrix Jr;
-        detail::EvaluateOrdered(br.problem.get(), br.data_blocks, x.data(), threads, &r_ref, &Jr);
-        const Eigen::MatrixXd Fr = detail::ComputeInformation(Jr, r_ref, br.layout, table.num_estimated(), 0).fisher;
+        detail::EvaluateOrdered(br.problem.get(), br.data_blocks, br.parameters, threads, &r_ref, &Jr);
+        const Eigen::MatrixXd Fr =
+            detail::Marginal(detail::ComputeInformation(Jr, r_ref, br.layout, columns(br), 0), table.num_estimated())
+                .fisher;
         const Eigen::VectorXd ref_rel = detail::MarginalRelativeStd(Fr, x.data(), table);
         const Eigen::VectorXd log_rel = detail::MarginalRelativeStd(info.fisher, x.data(), table);
         for (int j = 0; j < table.num_estimated(); ++j) {
@@ -734,11 +840,7 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
     if (!detail::PutLoadMassOnItsBound(table, &x, b2.problem.get(), &bound_note)) break;
     s2 = Solve(b2.problem.get(), config);
     if (!s2.IsSolutionUsable()) throw NotIdentifiable("the equation-error solve failed: " + s2.message);
-    std::vector<double> r_ls;
-    detail::EvaluateOrdered(b2.problem.get(), b2.data_blocks, x.data(), threads, &r_ls, &J_ls);
-    x_at_J = x;
-    info = detail::ComputeInformation(J_ls, r_ls, b2.layout, table.num_estimated(), config.hac_lags);
-    model_swing(&info, J_ls, x);
+    ls_information();
   }
 
   bool any_swing = false;
@@ -747,8 +849,10 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
   // The least-squares covariance, the sandwich F^-1 M F^-1. F = J'J is formed with the meat; its
   // inverse is what ceres::Covariance (SuiteSparse QR) gives for this one dense parameter block,
   // and its QR of the whole Jacobian took 1.65 s of the 1-hour log's 6.1 s (24 ms of the shipped fit).
-  if (!detail::InverseFisher(info.fisher, &cov)) throw NotIdentifiable("the covariance is rank deficient at the solution");
-  if (config.hac_lags > 0) cov = cov * info.meat * cov;
+  if (!detail::InverseFisher(info_full.fisher, &cov_full))
+    throw NotIdentifiable("the covariance is rank deficient at the solution");
+  if (config.hac_lags > 0) cov_full = cov_full * info_full.meat * cov_full;
+  cov = cov_full.topLeftCorner(table.num_estimated(), table.num_estimated());
 
   // Instrumental variables (see identify.hpp): from the least-squares estimate, chord (simplified
   // Gauss-Newton) steps on the moment equations Z'r(x) = 0 with G = Z'J fixed at the least-squares
@@ -760,55 +864,78 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
   estimator = "least squares";
   std::vector<std::string> weak;
   if (use_instruments) {
-    const int n = table.num_estimated();
+    const int n = table.num_estimated(), N = columns(b2);
     {
       std::vector<ConditionedRun> by_instrument = by_reference;
       const RobotParams<double> p_ls = table.Make<double>(x.data(), true);
-      for (ConditionedRun& c : by_instrument) {
+      for (std::size_t r = 0; r < by_instrument.size(); ++r) {
+        ConditionedRun& c = by_instrument[r];
         if (!c.swing) continue;
         RobotParams<double> p = p_ls;
         p.load.present = true;
-        c.zeta = SimulatedSwing(c, p);
+        c.zeta = SimulatedSwing(c, p, off[r]);
         SwingDifferences(c.zeta, c.period_s, &c.u7, &c.a7);
       }
-      Built bz = BuildProblem(table, by_instrument, noise, config, x.data());
+      Built bz = BuildProblem(table, by_instrument, noise, config, x.data(), &off);
+      if (bz.offset_column != b2.offset_column) throw std::logic_error("instruments and residuals differ in their columns");
       std::vector<double> r_z;
-      detail::EvaluateOrdered(bz.problem.get(), bz.data_blocks, x.data(), threads, &r_z, &Z);
+      detail::EvaluateOrdered(bz.problem.get(), bz.data_blocks, bz.parameters, threads, &r_z, &Z);
     }
-    if (x_at_J != x) detail::EvaluateOrdered(b2.problem.get(), b2.data_blocks, x.data(), threads, nullptr, &J_ls);
+    if (x_at_J != x || off_at_J != off)
+      detail::EvaluateOrdered(b2.problem.get(), b2.data_blocks, b2.parameters, threads, nullptr, &J_ls);
     if (J_ls.num_rows != Z.num_rows) throw std::logic_error("instruments and residuals differ in their rows");
-    // Iterate on x itself (the parameter block of both problems); the least-squares estimate is kept.
-    const std::vector<double> x_ls = x;
+    // Iterate on x and the offsets themselves (the parameter blocks of both problems); the
+    // least-squares estimate is kept.
+    const std::vector<double> x_ls = x, off_ls = off;
     std::vector<double>& xi = x;
+    // Column j's value (x, then the offsets), and a scale for its convergence test.
+    std::vector<double*> column(static_cast<std::size_t>(N));
+    std::vector<double> column_scale(static_cast<std::size_t>(N), 1e-12);
+    for (int j = 0; j < n; ++j) column[static_cast<std::size_t>(j)] = &xi[static_cast<std::size_t>(j)];
+    for (std::size_t r = 0; r < runs.size(); ++r) {
+      const int j = b2.offset_column[r];
+      if (j < 0) continue;
+      column[static_cast<std::size_t>(j)] = &off[r];
+      column_scale[static_cast<std::size_t>(j)] = runs[r].swing_step_rad;
+    }
+    auto offsets_inside = [&]() {
+      for (std::size_t r = 0; r < runs.size(); ++r)
+        if (b2.offset_column[r] >= 0 && !(std::abs(off[r] - SwingOffsetStart(runs[r])) <= kSwingOffsetRange)) return false;
+      return true;
+    };
     std::vector<double> r;
-    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n, n);
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(N, N);
     {
-      Eigen::VectorXd zrow(n), jrow(n);
+      Eigen::VectorXd zrow(N), jrow(N);
       for (int i = 0; i < J_ls.num_rows; ++i) {
         detail::CrsRow(Z, i, &zrow);
         detail::CrsRow(J_ls, i, &jrow);
         G.noalias() += zrow * jrow.transpose();
       }
     }
-    const Eigen::FullPivLU<Eigen::MatrixXd> lu(G);
+    const EquilibratedLU lu(G);
     int steps = 0;
     bool converged = false, inside = lu.isInvertible();
     for (; inside && steps < config.instrument_iterations && !converged; ++steps) {
-      detail::EvaluateOrdered(b2.problem.get(), b2.data_blocks, xi.data(), threads, &r, nullptr);
-      Eigen::VectorXd g = Eigen::VectorXd::Zero(n), zrow(n);
+      detail::EvaluateOrdered(b2.problem.get(), b2.data_blocks, b2.parameters, threads, &r, nullptr);
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(N), zrow(N);
       for (int i = 0; i < Z.num_rows; ++i) {
         detail::CrsRow(Z, i, &zrow);
         g += zrow * r[static_cast<std::size_t>(i)];
       }
       const Eigen::VectorXd dx = -lu.solve(g);
       converged = true;
+      for (int j = 0; j < N; ++j) {
+        double& v = *column[static_cast<std::size_t>(j)];
+        v += dx[j];
+        converged = converged && std::abs(dx[j]) <= 1e-10 * std::max(std::abs(v), column_scale[static_cast<std::size_t>(j)]);
+        inside = inside && std::isfinite(v);
+      }
       for (int j = 0; j < n; ++j) {
-        xi[static_cast<std::size_t>(j)] += dx[j];
-        converged = converged && std::abs(dx[j]) <= 1e-10 * std::max(std::abs(xi[static_cast<std::size_t>(j)]), 1e-12);
         const auto& e = table.entries()[static_cast<std::size_t>(table.estimated()[static_cast<std::size_t>(j)])];
         inside = inside && xi[static_cast<std::size_t>(j)] >= e.domain.lower && xi[static_cast<std::size_t>(j)] <= e.domain.upper;
       }
-      inside = inside && std::all_of(xi.begin(), xi.end(), [](double v) { return std::isfinite(v); });
+      inside = inside && std::all_of(xi.begin(), xi.end(), [](double v) { return std::isfinite(v); }) && offsets_inside();
     }
     if (inside) {
       const RobotParams<double> p = table.Make<double>(xi.data(), true);
@@ -818,16 +945,17 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
       inside = !(LoadFirstMoment(p) * LoadFirstMoment(p) / LoadSwingInertia(p) > p.load.mass_kg) &&
                table.Make<double>(xi.data(), reference.physical.load.present).IsValid(&why);
     }
-    Eigen::MatrixXd iv_cov;
+    Eigen::MatrixXd iv_cov, iv_cov_full;
     if (inside) {
-      detail::Information iv = detail::ComputeInformation(b2.problem.get(), b2.data_blocks, b2.layout, xi.data(), n,
+      detail::Information iv = detail::ComputeInformation(b2.problem.get(), b2.data_blocks, b2.layout, b2.parameters, N,
                                                           config.hac_lags, &Z, threads);
       model_swing(&iv, Z, xi);
-      const Eigen::FullPivLU<Eigen::MatrixXd> lu_iv(iv.fisher);
+      const EquilibratedLU lu_iv(iv.fisher);
       if (lu_iv.isInvertible()) {
         const Eigen::MatrixXd Gi = lu_iv.inverse();
-        iv_cov = Gi * iv.meat * Gi.transpose();
-        inside = iv_cov.allFinite();
+        iv_cov_full = Gi * iv.meat * Gi.transpose();
+        iv_cov = iv_cov_full.topLeftCorner(n, n);
+        inside = iv_cov_full.allFinite();
       } else {
         inside = false;
       }
@@ -837,24 +965,33 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
       // A parameter the instruments leave undetermined had its least-squares sigma only from the
       // errors in variables or the closed-loop correlation they remove (measured: the load's first
       // moment from lane changes alone, whose swing is a few encoder counts: least squares 3.79 +-
-      // 0.37 kg m, truth 8; instruments 3.5 +- 10.8): not identifiable.
+      // 0.37 kg m, truth 8; instruments 3.5 +- 10.8): not identifiable. One at a time, the least
+      // determined first, then the whole fit again: an instrument that fails (the lane change's
+      // swing at a first moment near zero) leaves every parameter it touches poorly determined
+      // (measured: the yaw inertia's relative std 50 beside the first moment's 250 there, 0.054
+      // once the first moment is held).
+      int worst = -1;
+      double worst_rel = 0, worst_rel_ls = 0;
       for (int j = 0; j < n; ++j) {
-        const double rel = std::sqrt(std::max(iv_cov(j, j), 0.0)) /
-                           std::max(std::abs(xi[static_cast<std::size_t>(j)]), 1e-300);
-        const double rel_ls = std::sqrt(std::max(cov(j, j), 0.0)) /
-                              std::max(std::abs(x_ls[static_cast<std::size_t>(j)]), 1e-300);
-        if (!(rel <= config.max_relative_std)) {
-          const auto& e = table.entries()[static_cast<std::size_t>(table.estimated()[static_cast<std::size_t>(j)])];
-          std::ostringstream d;
-          d.precision(2);
-          d << e.name << ": not determined once the instruments remove the errors in variables and the closed-loop "
-                         "correlation (relative std "
-            << rel << " with instruments against " << rel_ls << " by least squares)";
-          directions.push_back(d.str());
-          weak.push_back(e.name);
-        }
+        double rel = std::sqrt(std::max(iv_cov(j, j), 0.0)) / std::max(std::abs(xi[static_cast<std::size_t>(j)]), 1e-300);
+        if (std::isnan(rel)) rel = INFINITY;
+        if (rel <= config.max_relative_std || (worst >= 0 && !(rel > worst_rel))) continue;
+        worst = j;
+        worst_rel = rel;
+        worst_rel_ls = std::sqrt(std::max(cov(j, j), 0.0)) / std::max(std::abs(x_ls[static_cast<std::size_t>(j)]), 1e-300);
       }
-      cov = (iv_cov + iv_cov.transpose()) / 2;
+      if (worst >= 0) {
+        const auto& e = table.entries()[static_cast<std::size_t>(table.estimated()[static_cast<std::size_t>(worst)])];
+        std::ostringstream d;
+        d.precision(2);
+        d << e.name << ": not determined once the instruments remove the errors in variables and the closed-loop "
+                       "correlation (relative std "
+          << worst_rel << " with instruments against " << worst_rel_ls << " by least squares)";
+        directions.push_back(d.str());
+        weak.push_back(e.name);
+      }
+      cov_full = (iv_cov_full + iv_cov_full.transpose()) / 2;
+      cov = cov_full.topLeftCorner(n, n);
       os << "instrumental variables (the Jacobian along the logs' references and the model's swing), " << steps
          << " chord steps from the least-squares estimate" << (converged ? "" : " (not converged)");
       estimator = os.str();
@@ -863,6 +1000,7 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
             "least-squares estimate is reported, which leans with the closed loop";
       res.warnings.push_back(os.str());
       x = x_ls;
+      off = off_ls;
     }
   }
   if (weak.empty()) break;
@@ -881,8 +1019,16 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
   res.solver.estimator = estimator;
   detail::AssembleEstimates(table, x, cov, reference, config, dropped, &res);
   if (!bound_note.empty()) res.warnings.push_back(bound_note);
+  res.swing_offset_rad.assign(runs.size(), kNaN);
+  res.swing_offset_std_rad.assign(runs.size(), kNaN);
   for (std::size_t r = 0; r < runs.size(); ++r) {
-    RawResiduals raw = EvaluateRaw(table, x, runs[r]);
+    const int j = b2.offset_column[r];
+    if (j < 0 || j >= cov_full.rows()) continue;
+    res.swing_offset_rad[r] = off[r];
+    res.swing_offset_std_rad[r] = std::sqrt(std::max(cov_full(j, j), 0.0));
+  }
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    RawResiduals raw = EvaluateRaw(table, x, runs[r], off[r]);
     res.whitened[0].push_back(WhitenAll(raw.left, noise[r].channel[0]));
     res.whitened[1].push_back(WhitenAll(raw.right, noise[r].channel[1]));
     res.whitened[2].push_back(WhitenAll(raw.swing, noise[r].channel[2]));

@@ -49,7 +49,7 @@ bool InverseFisher(const Eigen::MatrixXd& fisher, Eigen::MatrixXd* inverse);
 // so in *note and returns true: solve again (F moves little, it is far better determined).
 bool PutLoadMassOnItsBound(const ParamTable& table, std::vector<double>* x, ceres::Problem* problem, std::string* note);
 
-// Fills parameters, base, identified, identified_std, correlation, warnings of `r`.
+// Fills parameters, base, identified, identified_std, correlation of `r` and appends to its warnings.
 void AssembleEstimates(const ParamTable& table, const std::vector<double>& x, const Eigen::MatrixXd& cov,
                        const RobotConfig& reference, const IdentifyConfig& config,
                        const std::vector<std::string>& dropped, IdentifyResult* r);
@@ -64,6 +64,11 @@ struct BlockLayout {
 // order, then every other residual block of the problem (the priors), on `threads` threads.
 void EvaluateOrdered(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks, double* x, int threads,
                      std::vector<double>* residuals, ceres::CRSMatrix* jacobian);
+// The same with the Jacobian's columns over several parameter blocks, in that order (the equation
+// error's parameters, then its per-run nuisance parameters).
+void EvaluateOrdered(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks,
+                     const std::vector<double*>& parameters, int threads, std::vector<double>* residuals,
+                     ceres::CRSMatrix* jacobian);
 
 // What the Jacobian at the solution says about the parameter block x: the Fisher information
 // F = J'J of every residual block (data and priors, with the loss applied), and the "meat" of the
@@ -83,6 +88,9 @@ struct Information {
 Information ComputeInformation(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks,
                                const std::vector<BlockLayout>& layout, double* x, int n, int lags,
                                const ceres::CRSMatrix* instruments = nullptr, int threads = 1);
+Information ComputeInformation(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks,
+                               const std::vector<BlockLayout>& layout, const std::vector<double*>& parameters, int n,
+                               int lags, const ceres::CRSMatrix* instruments = nullptr, int threads = 1);
 // Row i of a CRS matrix as a dense vector of its columns.
 void CrsRow(const ceres::CRSMatrix& J, int i, Eigen::VectorXd* row);
 
@@ -90,6 +98,14 @@ void CrsRow(const ceres::CRSMatrix& J, int i, Eigen::VectorXd* row);
 Information ComputeInformation(const ceres::CRSMatrix& J, const std::vector<double>& res,
                                const std::vector<BlockLayout>& layout, int n, int lags,
                                const ceres::CRSMatrix* instruments = nullptr);
+
+// The information of the first n of its columns with the rest (nuisance parameters) estimated
+// alongside: with G = [Gxx Gxd; Gdx Gdd] (fisher) and L = [I, -Gxd Gdd^-1], fisher the Schur
+// complement S = Gxx - Gxd Gdd^-1 Gdx and meat L M L' (swing_scores likewise), so that
+// S^-1 (L M L') S^-T is the top left n x n block of G^-1 M G^-T, the sandwich of all columns.
+// Nuisance columns without information (a zero diagonal of Gdd) are left out. Identity for n =
+// fisher.rows().
+Information Marginal(const Information& full, int n);
 
 // Marginal relative std sqrt(diag(F^-1)) / |x| of the estimated parameters (infinite along
 // directions F does not determine).

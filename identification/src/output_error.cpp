@@ -322,7 +322,8 @@ void ParallelFor(std::size_t count, int threads, const Fn& fn) {
 
 }  // namespace
 
-ShootingRun MakeShootingRun(const RunLog& log, const RobotConfig& ref, const IdentifyConfig& config) {
+ShootingRun MakeShootingRun(const RunLog& log, const RobotConfig& ref, const IdentifyConfig& config,
+                            double swing_offset_rad) {
   const RobotParams<double>& p = ref.physical;
   ShootingRun s;
   s.load = log.load_present;
@@ -348,7 +349,7 @@ ShootingRun MakeShootingRun(const RunLog& log, const RobotConfig& ref, const Ide
     }
     s.wl[k] = log.wheel_left_rad[k] + qw / 2;
     s.wr[k] = log.wheel_right_rad[k] + qw / 2;
-    if (s.swing) s.zeta[k] = log.swing_rad[k] + qs / 2;
+    if (s.swing) s.zeta[k] = std::isfinite(swing_offset_rad) ? log.swing_rad[k] - swing_offset_rad : log.swing_rad[k] + qs / 2;
   }
   return s;
 }
@@ -486,7 +487,9 @@ IdentifyResult EstimateOutputError(const std::vector<RunLog>& logs, const RobotC
 
   std::vector<ShootingRun> runs;
   runs.reserve(logs.size());
-  for (const RunLog& log : logs) runs.push_back(MakeShootingRun(log, reference, config));
+  for (std::size_t r = 0; r < logs.size(); ++r)
+    runs.push_back(MakeShootingRun(logs[r], reference, config,
+                                   start && start->swing_offset_rad.size() == logs.size() ? start->swing_offset_rad[r] : NAN));
   const std::vector<ShootingSegment> segs = MakeSegments(logs, reference, config);
   if (segs.empty())
     throw NotIdentifiable("no shooting segment: the robot never moves faster than min_contact_speed_mps and no swing is logged");

@@ -23,7 +23,7 @@ double FitPercent(const std::vector<double>& y, const std::vector<double>& yhat)
   return 100.0 * (1.0 - std::sqrt(num / den));
 }
 
-Simulation SimulateLoggedInput(const RunLog& log, const RobotConfig& params) {
+Simulation SimulateLoggedInput(const RunLog& log, const RobotConfig& params, double swing_offset_rad) {
   const std::size_t n = log.size();
   if (n < 3) throw std::invalid_argument("SimulateLoggedInput: at least 3 rows are needed");
   RobotConfig cfg = params;
@@ -40,7 +40,7 @@ Simulation SimulateLoggedInput(const RunLog& log, const RobotConfig& params) {
   BodyFromWheelRates(cfg.physical, wl, wr, &o.initial.u1_mps, &o.initial.u6_radps);
   o.initial.stuck = wl == 0 && wr == 0;
   if (log.load_present && log.has_swing()) {
-    o.initial.swing_rad = log.swing_rad[0];
+    o.initial.swing_rad = log.swing_rad[0] - swing_offset_rad;
     o.initial.u7_radps = (log.swing_rad[1] - log.swing_rad[0]) / T;
   }
   ReplayController replay(log.dac_left_V, log.dac_right_V);
@@ -50,7 +50,7 @@ Simulation SimulateLoggedInput(const RunLog& log, const RobotConfig& params) {
   for (std::size_t k = 0; k < n; ++k) {
     s.channel[kFitWheelLeft][k] = res.states[k].theta_left_rad;
     s.channel[kFitWheelRight][k] = res.states[k].theta_right_rad;
-    s.channel[kFitSwing][k] = res.states[k].swing_rad;
+    s.channel[kFitSwing][k] = res.states[k].swing_rad + swing_offset_rad;
   }
   s.fit_percent[kFitWheelLeft] = FitPercent(log.wheel_left_rad, s.channel[kFitWheelLeft]);
   s.fit_percent[kFitWheelRight] = FitPercent(log.wheel_right_rad, s.channel[kFitWheelRight]);

@@ -68,6 +68,54 @@ TEST(EquationError, SpeedCoefficientIntervalCoversTruth) {
   EXPECT_LT(std::abs(cf.value - TruthOf(truth, cf.name)), 1.96 * cf.std);
 }
 
+// A swing encoder whose zero is off (added to every logged swing angle of the loaded runs, 0.05
+// rad = 8.5 counts): the residuals take the logged angle less the run's estimated offset, so the
+// estimates are those of the unshifted logs and each offset moves by the shift. Without the
+// offsets (swing_offset: none) the same shift is read as a swing and the first moment moves.
+TEST(EquationError, SwingOffsetAbsorbsAShiftedEncoderZero) {
+  const RobotConfig truth = test::Truth(), nominal = test::Nominal();
+  const std::vector<RunLog> logs = test::JointRuns(truth, nominal, 7);
+  std::vector<RunLog> shifted = logs;
+  constexpr double kShift = 0.05;
+  int loaded = 0;
+  for (RunLog& l : shifted) {
+    if (!l.has_swing()) continue;
+    ++loaded;
+    for (double& z : l.swing_rad) z += kShift;
+  }
+  ASSERT_GE(loaded, 2);
+  const IdentifyConfig cfg = DefaultConfig();
+  const IdentifyResult a = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
+  const IdentifyResult b = EstimateEquationError(ConditionRuns(shifted, nominal, cfg), nominal, cfg);
+  ASSERT_EQ(a.swing_offset_rad.size(), logs.size());
+  for (std::size_t r = 0; r < logs.size(); ++r) {
+    if (!logs[r].has_swing()) {
+      EXPECT_TRUE(std::isnan(a.swing_offset_rad[r])) << r;
+      continue;
+    }
+    // The floor quantization reads half a count (0.51 mrad) low on average.
+    EXPECT_LT(a.swing_offset_rad[r], -0.00035) << r;
+    EXPECT_GT(a.swing_offset_rad[r], -0.00065) << r;
+    EXPECT_GT(a.swing_offset_std_rad[r], 0.0) << r;
+    EXPECT_NEAR(b.swing_offset_rad[r] - a.swing_offset_rad[r], kShift, 1e-7) << r;
+    EXPECT_NEAR(b.swing_offset_std_rad[r], a.swing_offset_std_rad[r], 1e-3 * a.swing_offset_std_rad[r]) << r;
+  }
+  for (const auto& e : a.parameters) {
+    if (!e.estimated) continue;
+    const Estimate& f = Find(b, e.name);
+    EXPECT_NEAR(f.value, e.value, 1e-3 * e.std) << e.name;
+    EXPECT_NEAR(f.std, e.std, 1e-3 * e.std) << e.name;
+  }
+  IdentifyConfig none = DefaultConfig();
+  none.swing_offset = false;
+  const IdentifyResult c = EstimateEquationError(ConditionRuns(logs, nominal, none), nominal, none);
+  const IdentifyResult d = EstimateEquationError(ConditionRuns(shifted, nominal, none), nominal, none);
+  const Estimate& fc = Find(c, "base.load_first_moment_kgm");
+  const Estimate& fd = Find(d, "base.load_first_moment_kgm");
+  EXPECT_TRUE(std::isnan(c.swing_offset_rad.back()));
+  EXPECT_GT(std::abs(fd.value - fc.value), 5 * fc.std) << fc.value << " against " << fd.value << " +- " << fc.std;
+}
+
 // The two residual forms on the same runs (see identify.hpp): printed for the record.
 TEST(EquationError, ResidualForms) {
   const RobotConfig truth = test::Truth(), nominal = test::Nominal();
@@ -136,38 +184,48 @@ TEST(EquationError, GradientCheck) {
     c.phi = {{}, {0.5}, {0.6, -0.2}};
     c.sigma = {c.sigma[0], 0.9 * c.sigma[0], 0.8 * c.sigma[0]};
   }
-  std::unique_ptr<ceres::CostFunction> f(MakeEquationErrorCost(&table, &runs[0], &noise, 40, 60));
   std::vector<double> x = table.InitialValues();
-  const double* blocks[] = {x.data()};
-  ceres::NumericDiffOptions nd;
-  ceres::GradientChecker checker(f.get(), static_cast<const std::vector<const ceres::Manifold*>*>(nullptr), nd);
-  ceres::GradientChecker::ProbeResults res;
-  checker.Probe(blocks, 1e-6, &res);
-  // Entry by entry to 1e-6 relative, with a floor of 1e-12 of the column's largest entry: where the
-  // load hangs still for a few samples, the pivot damping's derivatives are zero to round-off
-  // (1e-18 against central differences' 1e-16) and a purely relative check of them is noise.
-  ASSERT_EQ(res.jacobians.size(), 1u);
-  const ceres::Matrix& Ja = res.jacobians[0];
-  const ceres::Matrix& Jn = res.numeric_jacobians[0];
-  int bad = 0;
-  for (int c = 0; c < Ja.cols(); ++c) {
-    const double floor = 1e-12 * Jn.col(c).cwiseAbs().maxCoeff();
-    for (int r = 0; r < Ja.rows(); ++r) {
-      const double a = Ja(r, c), b = Jn(r, c);
-      if (std::abs(a - b) > 1e-6 * std::max(std::abs(a), std::abs(b)) + floor) {
-        ADD_FAILURE() << "residual " << r << ", parameter " << c << ": autodiff " << a << ", central differences " << b;
-        ++bad;
+  // With the run's swing offset as a second parameter block too (at 2 counts).
+  for (const bool with_offset : {false, true}) {
+    SCOPED_TRACE(with_offset ? "with the swing offset" : "without the swing offset");
+    std::unique_ptr<ceres::CostFunction> f(MakeEquationErrorCost(&table, &runs[0], &noise, 40, 60, with_offset));
+    ASSERT_EQ(f->parameter_block_sizes().size(), with_offset ? 2u : 1u);
+    const double offset = 2 * runs[0].swing_step_rad;
+    const double* blocks[] = {x.data(), &offset};
+    ceres::NumericDiffOptions nd;
+    ceres::GradientChecker checker(f.get(), static_cast<const std::vector<const ceres::Manifold*>*>(nullptr), nd);
+    ceres::GradientChecker::ProbeResults res;
+    checker.Probe(blocks, 1e-6, &res);
+    // Entry by entry to 1e-6 relative, with a floor of 1e-12 of the column's largest entry: where
+    // the load hangs still for a few samples, the pivot damping's derivatives are zero to round-off
+    // (1e-18 against central differences' 1e-16) and a purely relative check of them is noise.
+    ASSERT_EQ(res.jacobians.size(), with_offset ? 2u : 1u);
+    int bad = 0;
+    for (std::size_t blk = 0; blk < res.jacobians.size(); ++blk) {
+      const ceres::Matrix& Ja = res.jacobians[blk];
+      const ceres::Matrix& Jn = res.numeric_jacobians[blk];
+      EXPECT_GT(Ja.cwiseAbs().maxCoeff(), 0.0) << "block " << blk;
+      for (int c = 0; c < Ja.cols(); ++c) {
+        const double floor = 1e-12 * Jn.col(c).cwiseAbs().maxCoeff();
+        for (int r = 0; r < Ja.rows(); ++r) {
+          const double a = Ja(r, c), b = Jn(r, c);
+          if (std::abs(a - b) > 1e-6 * std::max(std::abs(a), std::abs(b)) + floor) {
+            ADD_FAILURE() << "block " << blk << ", residual " << r << ", parameter " << c << ": autodiff " << a
+                          << ", central differences " << b;
+            ++bad;
+          }
+        }
       }
     }
+    EXPECT_EQ(bad, 0) << res.error_log;
+    // Double and Jet agree: the residuals of the autodiff cost equal the double evaluation.
+    std::vector<double> out(static_cast<std::size_t>(f->num_residuals()));
+    ASSERT_TRUE(f->Evaluate(blocks, out.data(), nullptr));
+    const RawResiduals raw = EvaluateRaw(table, x, runs[0], with_offset ? offset : 0.0);
+    // The block's first row has its AR history from rows before the block.
+    EXPECT_TRUE(std::isfinite(out[0]));
+    EXPECT_TRUE(std::isfinite(raw.left[40]));
   }
-  EXPECT_EQ(bad, 0) << res.error_log;
-  // Double and Jet agree: the residuals of the autodiff cost equal the double evaluation.
-  std::vector<double> out(static_cast<std::size_t>(f->num_residuals()));
-  ASSERT_TRUE(f->Evaluate(blocks, out.data(), nullptr));
-  const RawResiduals raw = EvaluateRaw(table, x, runs[0]);
-  // The block's first row has its AR history from rows before the block.
-  EXPECT_TRUE(std::isfinite(out[0]));
-  EXPECT_TRUE(std::isfinite(raw.left[40]));
 }
 
 // Without floor disturbance the only noise is the quantization: the discretisation bias of the
@@ -210,6 +268,7 @@ TEST(IdentifyConfig, ShippedDefaultEqualsBuiltIn) {
   EXPECT_EQ(c.instrument_iterations, d.instrument_iterations);
   EXPECT_EQ(c.solver.linear_solver, d.solver.linear_solver);
   EXPECT_EQ(c.swing_quantization_covariance, d.swing_quantization_covariance);
+  EXPECT_EQ(c.swing_offset, d.swing_offset);
   EXPECT_EQ(c.chunk_samples, d.chunk_samples);
 }
 
@@ -259,17 +318,18 @@ TEST(ConditionRuns, RejectsOtherRobotAndPeriod) {
 
 // Issue 5 acceptance, reduced to 10 seeds (the 50-seed version: `wmrid_bench_identification
 // --seeds 50`). Measured over 50 seeds (sigma / spread, coverage of the 95 % intervals), with the
-// instrumental-variables refinement of the default config and the cluster-jackknife scores of
-// ComputeInformation:
-//   effective mass 0.93, 92 %; yaw inertia 0.89, 92 %; C_f 0.92, 96 %; D_f 0.86, 88 %;
-//   load mass 0.94, 96 %; load first moment 4.7, 100 %; pivot damping 3.6, 100 %;
-//   pendulum frequency 4.7, 100 %
-// (100 seeds: 0.88-1.04 and 90-96 % for the five wheel-driven ones). Without the jackknife the
-// wheel-driven sigma were 15-20 % small (coverage 84-92 %); least squares alone (instruments: none)
-// leaves the yaw inertia biased by +2.4 % (100 seeds, coverage 79 %), which the instruments remove
-// (+0.02 %). The wheel-driven parameters meet the issue's criterion; the swing's are reported
-// 3.6-4.7x too wide (the swing residual is a second difference of the quantization, see
-// ComputeInformation): recorded by DISABLED_SeedSpreadMeetsIssueFiveForEveryParameter.
+// instrumental-variables refinement of the default config, the cluster-jackknife scores of
+// ComputeInformation, the per-run swing offsets and the swing rows' covariance from the
+// quantization (SwingQuantizationMeat):
+//   effective mass 0.93, 92 %; yaw inertia 0.89, 92 %; C_f 0.92, 94 %; D_f 0.86, 88 %;
+//   load mass 0.94, 96 %; load first moment 0.94, 90 %; pivot damping 0.93, 94 %;
+//   pendulum frequency 0.94, 90 %
+// (100 seeds: 0.88-1.04 and 89-95 %). Without the jackknife the wheel-driven sigma were 15-20 %
+// small (coverage 84-92 %); least squares alone (instruments: none) leaves the yaw inertia biased
+// by +2.4 % (100 seeds, coverage 79 %), which the instruments remove (+0.02 %). The swing rows'
+// scores by a Bartlett kernel (swing_covariance: kernel) gave the swing's sigma 3.6-4.7x the
+// spread; without the swing offsets the swing estimates lean by 3 of their sigma (coverage 18-66 %,
+// SwingOffsetsRemoveTheLeanOfTheSwingParameters).
 namespace wmrid::id {
 namespace {
 
@@ -280,22 +340,18 @@ const std::vector<test::SpreadRow>& TenSeeds(std::vector<std::string>* failures)
   return rows;
 }
 
-TEST(EquationError, SeedSpreadMatchesReportedSigmaOfWheelParameters) {
+TEST(EquationError, SeedSpreadMatchesReportedSigmaOfEveryParameter) {
   std::vector<std::string> failures;
   const auto& rows = TenSeeds(&failures);
   for (const auto& f : failures) ADD_FAILURE() << f;
   int checked = 0;
   for (const auto& r : rows) {
-    const bool wheel = r.name == "base.effective_mass_kg" || r.name == "base.effective_yaw_inertia_kgm2" ||
-                       r.name == "tire.rolling_coefficient" || r.name == "tire.speed_coefficient_s_per_m" ||
-                       r.name == "load.mass_kg";
-    if (!wheel) continue;
     ++checked;
     EXPECT_EQ(r.seeds, 10) << r.name;
     EXPECT_NEAR(r.Ratio(), 1.0, 0.30) << r.name << ": rms sigma " << r.RmsStd() << ", spread " << r.Spread();
     EXPECT_GE(r.Coverage(), 0.7) << r.name;
   }
-  EXPECT_EQ(checked, 5);
+  EXPECT_EQ(checked, 8);
 }
 
 // The closed loop's lean (identify.hpp): the same 10 seeds by least squares alone. Per seed the
@@ -328,15 +384,41 @@ TEST(EquationError, InstrumentsRemoveTheClosedLoopLeanOfTheYawInertia) {
   EXPECT_LT(std::abs(a.Mean() - a.truth), 2 * se_iv);
 }
 
-// noise.swing_covariance: quantization models the swing rows' part of the sandwich from the swing
-// encoder's step (SwingQuantizationMeat): the swing parameters' sigma then match the spread of
-// their estimates (50 seeds: 0.89 first moment, 0.98 pivot damping, 0.89 pendulum frequency; the
-// default kernel gives 4.7, 3.6, 4.7). Their coverage falls to 18-66 %: the estimates' bias from
-// the quantization (-0.03 % of the first moment) is about 3 of these sigma, which is why the
-// default stays the conservative kernel.
-TEST(EquationError, SwingQuantizationCovarianceMatchesTheSwingSpread) {
+// The swing encoder reads the floor of the angle, half a count (0.51 mrad) low on average, and the
+// angle enters the load's gravity: read as the angle, the swing estimates lean by about 3 of their
+// sigma (50 seeds: first moment -0.032 %, pivot damping +1.5 %, coverage 18-66 %). With the per-run
+// swing offsets (the default) the same 10 seeds give each swing parameter's mean within 3 standard
+// errors of the truth (measured: -0.8, +0.9, -0.7), and without them far below (first moment,
+// pendulum frequency: -9.1, -9.2) or above (pivot damping: +3.5).
+TEST(EquationError, SwingOffsetsRemoveTheLeanOfTheSwingParameters) {
+  std::vector<std::string> failures, none_failures;
+  const auto& rows = TenSeeds(&failures);
+  IdentifyConfig none = DefaultConfig();
+  none.swing_offset = false;
+  const auto none_rows = test::SeedSpread(1000, 10, none, &none_failures);
+  ASSERT_TRUE(failures.empty() && none_failures.empty());
+  int checked = 0;
+  for (const char* name : {"base.load_first_moment_kgm", "load.pivot_damping_Nms", "base.load_pendulum_frequency_radps"}) {
+    for (const auto* list : {&rows, &none_rows}) {
+      for (const auto& r : *list) {
+        if (r.name != name) continue;
+        ++checked;
+        const double z = (r.Mean() - r.truth) / (r.Spread() / std::sqrt(static_cast<double>(r.seeds)));
+        if (list == &rows) EXPECT_LT(std::abs(z), 3.0) << name << " with the offsets: mean " << r.Mean();
+        else if (std::string(name) == "load.pivot_damping_Nms") EXPECT_GT(z, 2.5) << name << " without: mean " << r.Mean();
+        else EXPECT_LT(z, -5.0) << name << " without: mean " << r.Mean();
+      }
+    }
+  }
+  EXPECT_EQ(checked, 6);
+}
+
+// swing_covariance: kernel, the swing rows' scores by a Bartlett kernel: conservative (50 seeds:
+// sigma 4.0, 3.1, 4.0 times the spread of the first moment, pivot damping and pendulum frequency);
+// the default, from the quantization, gives 0.94, 0.93, 0.94 (the test above's seeds: 0.76-0.82).
+TEST(EquationError, SwingKernelCovarianceIsConservative) {
   IdentifyConfig cfg = DefaultConfig();
-  cfg.swing_quantization_covariance = true;
+  cfg.swing_quantization_covariance = false;
   std::vector<std::string> failures;
   const auto rows = test::SeedSpread(1000, 10, cfg, &failures);
   for (const auto& f : failures) ADD_FAILURE() << f;
@@ -346,23 +428,10 @@ TEST(EquationError, SwingQuantizationCovarianceMatchesTheSwingSpread) {
         r.name != "base.load_pendulum_frequency_radps")
       continue;
     ++checked;
-    EXPECT_EQ(r.seeds, 10) << r.name;
-    EXPECT_GT(r.Ratio(), 0.6) << r.name << ": rms sigma " << r.RmsStd() << ", spread " << r.Spread();
-    EXPECT_LT(r.Ratio(), 1.5) << r.name << ": rms sigma " << r.RmsStd() << ", spread " << r.Spread();
+    EXPECT_GT(r.Ratio(), 2.0) << r.name << ": rms sigma " << r.RmsStd() << ", spread " << r.Spread();
+    EXPECT_EQ(r.Coverage(), 1.0) << r.name;
   }
   EXPECT_EQ(checked, 3);
-}
-
-// The issue's criterion for every estimated parameter: fails (see above).
-TEST(EquationError, DISABLED_SeedSpreadMeetsIssueFiveForEveryParameter) {
-  std::vector<std::string> failures;
-  const auto& rows = TenSeeds(&failures);
-  for (const auto& f : failures) ADD_FAILURE() << f;
-  for (const auto& r : rows) {
-    EXPECT_NEAR(r.Ratio(), 1.0, 0.30) << r.name << ": rms sigma " << r.RmsStd() << ", spread " << r.Spread();
-    EXPECT_GE(r.Coverage(), 0.85) << r.name;
-    EXPECT_LE(r.Coverage(), 0.99) << r.name;
-  }
 }
 
 }  // namespace

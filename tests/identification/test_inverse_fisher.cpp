@@ -197,3 +197,56 @@ TEST(ComputeInformation, SwingPartIncludesTheFallbackClusters) {
 }
 
 }  // namespace
+
+namespace {
+
+// detail::Marginal: the information of the first n columns with the rest (the equation error's
+// per-run swing offsets) estimated beside them. Its sandwich S^-1 (L M L') S^-T is the top left
+// block of the full one G^-1 M G^-T, for a symmetric G (least squares) and a non-symmetric one
+// (instruments); a nuisance column without information is left out.
+TEST(Marginal, IsTheTopLeftBlockOfTheFullSandwich) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n01;
+  constexpr int n = 4, m = 3, N = n + m;
+  Eigen::MatrixXd J(60, N), Z(60, N);
+  for (int i = 0; i < J.rows(); ++i)
+    for (int j = 0; j < N; ++j) {
+      J(i, j) = n01(rng) * std::pow(10.0, j - 3);
+      Z(i, j) = J(i, j) + 0.3 * n01(rng) * std::pow(10.0, j - 3);
+    }
+  Eigen::MatrixXd B(N, N);
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j) B(i, j) = n01(rng);
+  const Eigen::MatrixXd M = B * B.transpose();
+  for (const bool instruments : {false, true}) {
+    wmrid::id::detail::Information full;
+    full.fisher = instruments ? Eigen::MatrixXd(Z.transpose() * J) : Eigen::MatrixXd(J.transpose() * J);
+    full.meat = M;
+    full.swing_scores = 0.5 * M;
+    const Eigen::MatrixXd Gi = full.fisher.inverse();
+    const Eigen::MatrixXd want = (Gi * M * Gi.transpose()).topLeftCorner(n, n);
+    const auto mg = wmrid::id::detail::Marginal(full, n);
+    ASSERT_EQ(mg.fisher.rows(), n);
+    const Eigen::MatrixXd Si = mg.fisher.inverse();
+    const Eigen::MatrixXd got = Si * mg.meat * Si.transpose();
+    EXPECT_LT((got - want).norm(), 1e-9 * want.norm()) << (instruments ? "instruments" : "least squares");
+    const Eigen::MatrixXd got_swing = Si * mg.swing_scores * Si.transpose();
+    EXPECT_LT((got_swing - 0.5 * want).norm(), 1e-9 * want.norm());
+    // The inverse's top left block: the Schur complement.
+    EXPECT_LT((Si - Gi.topLeftCorner(n, n)).norm(), 1e-9 * Si.norm());
+  }
+  // A nuisance column without information: as if it were not there.
+  wmrid::id::detail::Information full;
+  Eigen::MatrixXd Jz = J;
+  Jz.col(N - 1).setZero();
+  full.fisher = Jz.transpose() * Jz;
+  full.meat = full.fisher;
+  full.swing_scores = Eigen::MatrixXd::Zero(N, N);
+  const auto mg = wmrid::id::detail::Marginal(full, n);
+  const Eigen::MatrixXd F6 = (J.leftCols(N - 1).transpose() * J.leftCols(N - 1));
+  const Eigen::MatrixXd want = F6.inverse().topLeftCorner(n, n);
+  EXPECT_LT((mg.fisher.inverse() - want).norm(), 1e-9 * want.norm());
+  EXPECT_TRUE(mg.fisher.allFinite());
+}
+
+}  // namespace

@@ -161,7 +161,12 @@ struct IdentifyConfig {
   // swing encoder's quantization ("quantization": sigma 0.89-0.98 of the spread over 50 seeds, which
   // exposes the estimates' bias from the quantization, -0.03 % of the first moment, about 3 sigma:
   // coverage 18 %). See SwingQuantizationMeat in equation_error.cpp.
-  bool swing_quantization_covariance = false;
+  bool swing_quantization_covariance = true;
+  // swing_offset: per_run (the default) estimates, for each run with a logged swing, a constant
+  // offset of the logged swing angle from the pendulum's angle (the encoder's zero; and the floor
+  // quantization, half a count low), as a nuisance parameter beside the shared ones | none: the
+  // logged angle is taken as the angle.
+  bool swing_offset = true;
   double min_contact_speed_mps = 0.01;
   double max_relative_std = 0.10;          // above: "not identifiable from these data"
   double weak_relative_std = 0.03;         // above: identified, but "weakly excited"
@@ -229,12 +234,14 @@ ChannelNoise FitArNoise(const std::vector<double>& raw, int order, double fallba
 struct RawResiduals {
   std::vector<double> left, right, swing;
 };
-RawResiduals EvaluateRaw(const ParamTable& table, const std::vector<double>& x, const ConditionedRun& run);
+RawResiduals EvaluateRaw(const ParamTable& table, const std::vector<double>& x, const ConditionedRun& run,
+                         double swing_offset_rad = 0.0);
 
 // The residual block of rows [a, b) of `run` (the whitened residuals of all channels), for tests
-// (ceres::GradientChecker) and benchmarks. The pointers must outlive the cost function.
+// (ceres::GradientChecker) and benchmarks; with_swing_offset (and a logged swing): a second
+// parameter block, the run's swing offset [rad]. The pointers must outlive the cost function.
 ceres::CostFunction* MakeEquationErrorCost(const ParamTable* table, const ConditionedRun* run, const RunNoise* noise,
-                                           int a, int b);
+                                           int a, int b, bool with_swing_offset = false);
 
 struct Estimate {
   std::string name;
@@ -268,6 +275,9 @@ struct IdentifyResult {
   ParamStd identified_std;                   // for the physical names estimated directly
   SolverReport solver;
   std::vector<RunNoise> noise;
+  // Per run: the estimated swing offset (logged less true angle) [rad] and its std; NaN where none
+  // was estimated (no swing logged, swing_offset: none, or the output error).
+  std::vector<double> swing_offset_rad, swing_offset_std_rad;
   std::vector<RawResiduals> residuals;       // at the solution, per run
   std::vector<std::vector<double>> whitened[3];
 };
@@ -293,7 +303,9 @@ struct Simulation {
   double fit_percent[3] = {NAN, NAN, NAN};
 };
 double FitPercent(const std::vector<double>& measured, const std::vector<double>& simulated);
-Simulation SimulateLoggedInput(const RunLog& log, const RobotConfig& params);
+// swing_offset_rad: the run's swing offset (logged less true angle): the simulation starts from
+// the logged angle less it and the simulated swing channel is the simulated angle plus it, as logged.
+Simulation SimulateLoggedInput(const RunLog& log, const RobotConfig& params, double swing_offset_rad = 0.0);
 
 // Sample autocorrelation of a residual series at lags 0..max_lag (NaN entries break the products;
 // r[0] = 1). With white residuals about 95 % of r[1..] lie within +-1.96 / sqrt(n).

@@ -148,7 +148,11 @@ struct ShootingRun {
   std::vector<double> wl, wr, zeta;           // encoder angles at mid-count [rad]
   double sigma_wheel_rad = 0, sigma_swing_rad = 0;
 };
-ShootingRun MakeShootingRun(const RunLog& log, const RobotConfig& reference, const IdentifyConfig& config);
+// swing_offset_rad: the run's swing offset (IdentifyResult::swing_offset_rad of the equation error:
+// logged less true angle, the floor's half count included), subtracted from the logged swing; NaN:
+// the logged swing at mid-count, as the wheels.
+ShootingRun MakeShootingRun(const RunLog& log, const RobotConfig& reference, const IdentifyConfig& config,
+                            double swing_offset_rad = NAN);
 
 // Initial segment state from the log (angles, rates by central differences) with `p`'s geometry.
 Eigen::Matrix<double, 6, 1> InitialSegmentState(const ShootingRun& run, const ShootingSegment& seg,
@@ -168,7 +172,8 @@ ceres::CostFunction* MakeOutputErrorCost(const ParamTable* table, const Shooting
                                          const OutputErrorConfig* config, const Eigen::MatrixXd* whitening = nullptr);
 
 // Joint output-error estimate over the logs. Starts from `start` (an equation-error result; its
-// dropped, not-identifiable parameters stay fixed at their values) or from the config/--params.
+// dropped, not-identifiable parameters stay fixed at their values, and its swing offsets are
+// taken as known: their std, a few microradians, is left out) or from the config/--params.
 // result.solver reports the solves (time_s = Ceres' total time summed over them, iterations, the
 // first initial and the last final cost); result.residuals holds per run and row the angle
 // residuals simulated - measured [rad] (left, right, swing; NaN where no segment measures the row)
