@@ -89,6 +89,15 @@ TEST_F(CliIdentify, JointFitWritesParamsJsonAndReport) {
   const double fit_nom = JsonNumber(held, "nominal", "wheel_left_rad");
   EXPECT_GE(fit_id, 95.0);
   EXPECT_LT(fit_nom, fit_id - 10.0);
+  // The swing runs' offsets (logged less pendulum angle): about the floor's half count, 0.51 mrad.
+  for (const char* run : {"\"LC_2\"", "\"swing\": {"}) {
+    const auto ra = r.out.find(run, r.out.find("\"fit\""));
+    ASSERT_NE(ra, std::string::npos) << run;
+    const double off = JsonNumber(r.out.substr(ra), "swing_offset_rad", "value");
+    EXPECT_LT(off, -0.0003) << run;
+    EXPECT_GT(off, -0.0008) << run;
+    EXPECT_GT(JsonNumber(r.out.substr(ra), "swing_offset_rad", "std"), 0.0) << run;
+  }
   // The report folder.
   for (const char* f : {"identification.json", "identification.txt", "SL_2_equation_error.png", "SL_2_simulation.png",
                         "LC_2_equation_error.png", "SL_1_simulation.png", "swing_equation_error.png"})
@@ -97,6 +106,7 @@ TEST_F(CliIdentify, JointFitWritesParamsJsonAndReport) {
   const std::string txt = test::Slurp((d / "rep" / "identification.txt").string());
   EXPECT_NE(txt.find("±"), std::string::npos);
   EXPECT_NE(txt.find("95 %"), std::string::npos);
+  EXPECT_NE(txt.find("swing offset (logged less pendulum angle): "), std::string::npos);
 }
 
 TEST_F(CliIdentify, StraightLinesOnlyReportYawAndLoadNotIdentifiable) {

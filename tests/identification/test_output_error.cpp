@@ -397,6 +397,30 @@ TEST(OutputError, LoadMassStopsAtItsPhysicalBound) {
   EXPECT_LT(std::abs(Rel(oe, truth, "load.mass_kg")), 0.10);
 }
 
+// A swing encoder whose zero is off by 0.05 rad (8.5 counts, added to the logged swing): the
+// output error takes the equation error's per-run swing offsets as known, so its estimates are
+// those of the unshifted logs.
+TEST(OutputError, HoldsTheEquationErrorsSwingOffsets) {
+  const RobotConfig truth = test::Truth(), nominal = test::Nominal();
+  const auto logs = test::JointRuns(truth, nominal, 21);
+  auto shifted = logs;
+  for (RunLog& l : shifted)
+    if (l.has_swing())
+      for (double& z : l.swing_rad) z += 0.05;
+  const IdentifyConfig cfg = DefaultConfig();
+  const IdentifyResult ee = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
+  const IdentifyResult ee_s = EstimateEquationError(ConditionRuns(shifted, nominal, cfg), nominal, cfg);
+  const IdentifyResult oe = EstimateOutputError(logs, nominal, cfg, &ee);
+  const IdentifyResult oe_s = EstimateOutputError(shifted, nominal, cfg, &ee_s);
+  int checked = 0;
+  for (const auto& e : oe.parameters) {
+    if (!e.estimated) continue;
+    ++checked;
+    EXPECT_NEAR(Find(oe_s, e.name).value, e.value, 1e-3 * e.std) << e.name;
+  }
+  EXPECT_EQ(checked, 7);
+}
+
 // Without the floor disturbance the output error is the exact model of the data: every
 // identifiable parameter well within the tolerances, the estimated disturbance near zero (measured
 // 0.00046 N m), and the methods agree.
