@@ -438,7 +438,9 @@ Information ComputeInformation(const ceres::CRSMatrix& J, const std::vector<doub
   // by construction: its eigenvalues are clipped. Swing: Bartlett. Its residual is the second
   // difference of the quantization, whose long-run variance is zero, and a flat top then estimates
   // the score's variance at round-off (measured: sigma 1/300 of the error); Bartlett errs the other
-  // way (sigma / spread 3-7 for the load's first moment and pendulum frequency), the safe side.
+  // way (sigma / spread 3-7 for the load's first moment and pendulum frequency), the safe side. The
+  // equation error's default replaces this swing part (swing_scores) by its model of the
+  // quantization (swing_covariance: quantization).
   Eigen::MatrixXd S = Eigen::MatrixXd::Zero(n, n), Sw = Eigen::MatrixXd::Zero(n, n);
   for (const auto& [key, sr] : series) {
     const bool wheels = key.second == 0;

@@ -291,7 +291,8 @@ std::vector<double> SimulatedSwing(const ConditionedRun& run, const RobotParams<
 // step^2 / 12 per angle, through the whitened residuals' linear map to the measured angles (each
 // angle enters the rate and acceleration stencils, the Numerov combination and the AR whitening of
 // the rows near it): sum over the angles j of s2 v_j v_j', v_j = sum_k z_k dw_k / dzeta_j, z the
-// rows of Z (the instruments, or J itself) of the swing residuals. Why not the scores' kernel
+// rows of Z (the instruments, or J itself) of the swing residuals, over all of Z's columns (the
+// parameters, then the runs' swing offsets), at parameters x and the runs' offsets. Why not the scores' kernel
 // estimate: the swing residual is close to a second difference of the quantization, whose
 // autocovariances (6 : -4 : 1) cancel against the smooth instruments; a kernel's weights at lags 1
 // and 2 decide the result, Bartlett's left sigma 3.6-4.9x the spread of the estimates and a flat

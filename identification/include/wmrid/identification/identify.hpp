@@ -43,6 +43,18 @@
 // swing rows' instruments from the model's swing (SimulatedSwing: driven by the reference, or at
 // rest), free of the encoder: 256 lines -0.034 % over 20 seeds, -0.032 % over 50 (spread 0.011 %,
 // sigma 0.053 %); the output error has neither bias.
+// What remained was the encoder's floor: it reads half a count (0.51 mrad) below the angle on
+// average, and the angle enters the load's gravity sin(zeta). Each run with a logged swing
+// therefore has its own swing offset, logged less true angle (the encoder's zero as mounted, and
+// that half count), estimated beside the shared parameters as a nuisance parameter (config
+// swing_offset: per_run; none for the old model) and marginalized out of their covariance
+// (detail::Marginal). It starts at the run's mean logged angle and stays within 0.2 rad of it.
+// Over 50 seeds: first moment -0.004 % (was -0.032 %), pivot damping +0.2 % (+1.5 %), pendulum
+// frequency -0.002 %; an encoder zero shifted by 0.05 rad changes no estimate (test
+// SwingOffsetAbsorbsAShiftedEncoderZero; without the offsets it moves the first moment by many
+// sigma). Reading the middle of each count instead removed the bias as well, but where the swing
+// spans a few counts around a resting load it made the first moment confidently wrong (11.2 +-
+// 0.35 kg m, truth 8) instead of not identifiable.
 //
 // Residual form of the wheels. The form, current - InverseDynamics(measured u_dot), regresses
 // the current on the measured acceleration; under a floor disturbance d the acceleration contains
@@ -86,10 +98,14 @@
 // M = the covariance of the score (detail::ComputeInformation): per run the wheel score terms
 // g_k = sum over both wheels of J_kc' r_kc of row k and their lagged products up to hac_lags rows
 // with flat-top weights, plus the swing's with Bartlett weights; r the cluster-jackknife residuals
-// (I - P_cc)^-1 r_c, which undo the part of the errors the estimate has fitted. Measured over 50
-// seeds: sigma / spread 0.86-0.94 for the wheel-driven parameters (0.79-0.85 without the
-// jackknife), 3.6-4.7 (conservative) for the swing's. The identifiability decisions use the same
-// sandwich. ar_order 0 (no whitening) gives sigma / spread
+// (I - P_cc)^-1 r_c, which undo the part of the errors the estimate has fitted. The swing rows'
+// part of M comes from the swing encoder's quantization through the residuals' linear map to the
+// angles (swing_covariance: quantization, the default; SwingQuantizationMeat in
+// equation_error.cpp), not from their scores, whose kernel estimate is dominated by lags 1-2 of a
+// second difference of the quantization (Bartlett: sigma 3-4x the spread). Measured over 50 seeds
+// (bench --seeds 50): sigma / spread 0.86-0.94 for the wheel-driven parameters (0.79-0.85 without
+// the jackknife), 0.93-0.94 for the swing's, coverage of the 95 % intervals 88-96 % for all eight.
+// The identifiability decisions use the same sandwich. ar_order 0 (no whitening) gives sigma / spread
 // 0.84-1.09 but moves the shipped runs' yaw inertia to +14 %: the weighting changes how much the
 // closed-loop correlation above weighs, so the default keeps AR(2).
 //
@@ -156,11 +172,10 @@ struct IdentifyConfig {
   double robust_scale = 3.0;
   int ar_order = 2;                        // AR whitening pass (0: analytic noise levels only)
   int hac_lags = 12;                       // rows of the sandwich covariance's flat-top kernel (0: (J'J)^-1)
-  // noise.swing_covariance: the swing rows' part of the equation error's sandwich from their scores'
-  // Bartlett kernel ("kernel", the default: sigma 3.6-4.9x the spread, conservative) or from the
-  // swing encoder's quantization ("quantization": sigma 0.89-0.98 of the spread over 50 seeds, which
-  // exposes the estimates' bias from the quantization, -0.03 % of the first moment, about 3 sigma:
-  // coverage 18 %). See SwingQuantizationMeat in equation_error.cpp.
+  // noise.swing_covariance: the swing rows' part of the equation error's sandwich from the swing
+  // encoder's quantization ("quantization", the default: sigma 0.93-0.94 of the spread over 50
+  // seeds, coverage 90-94 %; SwingQuantizationMeat in equation_error.cpp) or from their scores'
+  // Bartlett kernel ("kernel": sigma 3.1-4.0x the spread, conservative).
   bool swing_quantization_covariance = true;
   // swing_offset: per_run (the default) estimates, for each run with a logged swing, a constant
   // offset of the logged swing angle from the pendulum's angle (the encoder's zero; and the floor
