@@ -292,6 +292,22 @@ TEST(IdentifyConfig, InstrumentsNoneIsLeastSquares) {
   EXPECT_NE(Find(ls, "base.effective_yaw_inertia_kgm2").value, Find(iv, "base.effective_yaw_inertia_kgm2").value);
 }
 
+// swing_offset: none, and the swing covariance by its kernel, as the file says them.
+TEST(IdentifyConfig, SwingOffsetNoneAndKernelAreRead) {
+  const std::string path = ::testing::TempDir() + "/swing_none.yaml";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs("%YAML:1.0\n---\nswing_offset: none\nnoise: { swing_covariance: kernel }\n", f);
+    std::fclose(f);
+  }
+  const IdentifyConfig c = ReadIdentifyConfig(path);
+  EXPECT_FALSE(c.swing_offset);
+  EXPECT_FALSE(c.swing_quantization_covariance);
+  EXPECT_TRUE(DefaultConfig().swing_offset);
+  EXPECT_TRUE(DefaultConfig().swing_quantization_covariance);
+}
+
 TEST(IdentifyConfig, UnknownParameterNamesFileAndKey) {
   try {
     ReadIdentifyConfig("tests/data/identification/bad_unknown_parameter.yaml");
