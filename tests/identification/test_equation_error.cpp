@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <fstream>
 #include <memory>
 
 #include "runs.hpp"
@@ -272,16 +273,16 @@ TEST(IdentifyConfig, ShippedDefaultEqualsBuiltIn) {
   EXPECT_EQ(c.chunk_samples, d.chunk_samples);
 }
 
+// A config file of `body` (after the YAML header) in the test's temporary folder; its path.
+std::string TempConfig(const std::string& name, const std::string& body) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream(path) << "%YAML:1.0\n---\n" << body;
+  return path;
+}
+
 // The instruments key: "none" gives least squares alone, and the report says which estimator ran.
 TEST(IdentifyConfig, InstrumentsNoneIsLeastSquares) {
-  const std::string path = ::testing::TempDir() + "/instruments_none.yaml";
-  {
-    std::FILE* f = std::fopen(path.c_str(), "w");
-    ASSERT_NE(f, nullptr);
-    std::fputs("%YAML:1.0\n---\ninstruments: { type: none }\n", f);
-    std::fclose(f);
-  }
-  const IdentifyConfig c = ReadIdentifyConfig(path);
+  const IdentifyConfig c = ReadIdentifyConfig(TempConfig("instruments_none.yaml", "instruments: { type: none }\n"));
   EXPECT_EQ(c.instruments, Instruments::kNone);
   const RobotConfig truth = test::Truth(), nominal = test::Nominal();
   const std::vector<RunLog> logs = test::JointRuns(truth, nominal, 100);
@@ -294,14 +295,8 @@ TEST(IdentifyConfig, InstrumentsNoneIsLeastSquares) {
 
 // swing_offset: none, and the swing covariance by its kernel, as the file says them.
 TEST(IdentifyConfig, SwingOffsetNoneAndKernelAreRead) {
-  const std::string path = ::testing::TempDir() + "/swing_none.yaml";
-  {
-    std::FILE* f = std::fopen(path.c_str(), "w");
-    ASSERT_NE(f, nullptr);
-    std::fputs("%YAML:1.0\n---\nswing_offset: none\nnoise: { swing_covariance: kernel }\n", f);
-    std::fclose(f);
-  }
-  const IdentifyConfig c = ReadIdentifyConfig(path);
+  const IdentifyConfig c =
+      ReadIdentifyConfig(TempConfig("swing_none.yaml", "swing_offset: none\nnoise: { swing_covariance: kernel }\n"));
   EXPECT_FALSE(c.swing_offset);
   EXPECT_FALSE(c.swing_quantization_covariance);
   EXPECT_TRUE(DefaultConfig().swing_offset);
