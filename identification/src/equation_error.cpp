@@ -105,10 +105,10 @@ struct ChunkResidual {
   bool with_offset;
 
   template <typename T>
-  bool Eval(const T* x, const T& offset, T* residuals) const {
+  bool operator()(T const* const* x, T* residuals) const {
     const int lo = std::max(a - history, run->first_row);
     std::vector<T> e[3];
-    RawRows(*table, x, offset, *run, lo, b, e);
+    RawRows(*table, x[0], with_offset ? x[1][0] : T(0), *run, lo, b, e);
     const int nch = run->swing ? 3 : 2;
     for (int k = a; k < b; ++k) {
       for (int c = 0; c < nch; ++c) {
@@ -122,10 +122,6 @@ struct ChunkResidual {
       }
     }
     return true;
-  }
-  template <typename T>
-  bool operator()(T const* const* x, T* residuals) const {
-    return Eval(x[0], with_offset ? x[1][0] : T(0), residuals);
   }
 
   static ceres::CostFunction* Create(const ParamTable* table, const ConditionedRun* run, const RunNoise* noise,
