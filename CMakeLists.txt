@@ -8,6 +8,12 @@ endif()
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+# A compiler cache, where the machine has one, only speeds rebuilds; the build does not need it.
+find_program(WMRID_CCACHE ccache)
+if(WMRID_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${WMRID_CCACHE})
+endif()
+
 option(BUILD_TESTING "Build the GoogleTest suite" ON)
 option(WMRID_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
 option(WMRID_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
