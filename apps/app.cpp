@@ -31,6 +31,9 @@ int RunCommandLine(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "wmrid: error: %s\n", e.what());
     return kExitBadInput;
+  } catch (const wmrid::NoUsableResult& e) {
+    std::fprintf(stderr, "wmrid: no usable result: %s\n", e.what());
+    return kExitNoResult;
   } catch (const NoResult& e) {
     std::fprintf(stderr, "wmrid: no usable result: %s\n", e.what());
     return kExitNoResult;

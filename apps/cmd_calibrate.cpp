@@ -17,7 +17,8 @@
 #include "wmrid/calibration/bench_generator.hpp"
 #include "wmrid/calibration/calibration_output.hpp"
 #include "wmrid/calibration/noload.hpp"
-#include "wmrid/calibration/plots.hpp"
+#include "wmrid/calibration/format.hpp"
+#include "wmrid/report/calibration_figures.hpp"
 #include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/datasets/error.hpp"
 #include "wmrid/datasets/params_io.hpp"
@@ -275,7 +276,7 @@ void ReportAmp(const std::vector<AmpJob>& jobs, Report* r) {
                     cal::FormatValueStd(j.fit.pin8->fit.coef[0], j.fit.pin8->fit.std[0]).c_str());
       r->text += b;
     }
-    r->plots.emplace_back(PlotName(name) + ".png", cal::AmplifierFigure(j.data, j.fit));
+    r->plots.emplace_back(PlotName(name) + ".png", report::AmplifierFigure(j.data, j.fit));
   }
 }
 
@@ -322,7 +323,7 @@ void ReportNoload(const std::vector<NoloadJob>& jobs, Report* r) {
                     cal::FormatValueStd(x.torque_coef[1], x.torque_std[1]).c_str(),
                     cal::FormatValueStd(x.torque_coef[2], x.torque_std[2]).c_str());
       r->text += b;
-      r->plots.emplace_back(PlotName(set + "_" + dir) + ".png", cal::NoloadFigure(d, j.fit, x.direction));
+      r->plots.emplace_back(PlotName(set + "_" + dir) + ".png", report::NoloadFigure(d, j.fit, x.direction));
     }
     const auto& kt = j.fit.torque_constant;
     r->json["fits"][p + "torque_constant_Nm_per_A"] = ValueStd(kt.coef[0], kt.std[0]);
@@ -335,7 +336,7 @@ void ReportNoload(const std::vector<NoloadJob>& jobs, Report* r) {
                   cal::FormatValueStd(kt.coef[0], kt.std[0]).c_str(),
                   cal::FormatValueStd(j.fit.motor_torque_constant_Nm_per_A, j.fit.motor_torque_constant_std).c_str());
     r->text += b;
-    r->plots.emplace_back(PlotName(set + "_torque_constant") + ".png", cal::TorqueConstantFigure(d, j.fit));
+    r->plots.emplace_back(PlotName(set + "_torque_constant") + ".png", report::TorqueConstantFigure(d, j.fit));
     for (const auto& w : j.fit.warnings) r->warnings.push_back(w);
   }
 }

@@ -47,12 +47,12 @@ void RunCompare(const CompareArgs& a) {
   o.seed = a.seed;
   Progress("compare: " + std::to_string(o.trajectories.size() * o.controllers.size() * 3) + " closed-loop runs on " +
            a.plant + (a.plant_is_model ? " (an identified model used as the plant: differences are predictions)" : ""));
-  const CompareResult res = Compare(plant, before, after, o);
+  const CompareResult res = control::Compare(plant, before, after, o);
   CompareSources src{a.plant, a.before, a.after, a.plant_is_model};
-  const std::string text = FormatCompareTables(res, o, src);
+  const std::string text = control::FormatCompareTables(res, o, src);
   if (!a.out.empty()) WriteCompareOutputs(res, o, src, a.out);
   if (a.json) {
-    PrintJson(CompareJson(res, o, src));
+    PrintJson(control::ToJson(res, src));
     Say(true, text);
   } else {
     Say(false, text);

@@ -83,7 +83,7 @@ void RunDemo(const DemoArgs& a) {
                                              o + "/identification/identification.json", &rep.identification_remarks);
   rep.tracking = TrackingSummary(cr, co);
   rep.thesis_pattern = CheckThesisPattern(cr).summary;
-  rep.compare_text = FormatCompareTables(cr, co, src);
+  rep.compare_text = control::FormatCompareTables(cr, co, src);
   rep.calibration_plots = Pngs(fs::path(o) / "calibration", o);
   for (const char* run : {"LC_2_FF_equation_error", "LC_2_FF_simulation", "swing_release_simulation"}) {
     const fs::path p = fs::path(o) / "identification" / (std::string(run) + ".png");

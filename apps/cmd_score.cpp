@@ -1,15 +1,10 @@
 // wmrid score: tracking indices of a run log, from the log alone (dead reckoning, thesis §8.3).
-#include <sstream>
-
 #include "common.hpp"
-#include "wmrid/control/scores.hpp"
+#include "wmrid/control/output.hpp"
 #include "wmrid/datasets/params_io.hpp"
 #include "wmrid/datasets/run_log.hpp"
 
 namespace wmrid::app {
-
-Json IndicesJson(const TrackingIndices& x);  // cmd_run.cpp
-
 namespace {
 
 struct ScoreArgs {
@@ -18,43 +13,18 @@ struct ScoreArgs {
 };
 
 void RunScore(const ScoreArgs& a) {
-  const RunLog log = ReadRunLog(a.log);
-  double r = 0, b = 0;
+  control::ScoreRequest q;
+  q.log = ReadRunLog(a.log);
+  q.log_source = a.log;
   if (!a.params.empty()) {
     const RobotConfig cfg = ReadParams(a.params);
-    r = cfg.physical.geometry.wheel_radius_m;
-    b = cfg.physical.geometry.half_track_m;
-  } else if (!LogGeometry(log, &r, &b)) {
-    throw BadArgument(a.log + ": metadata 'wheel_radius_m' and 'half_track_m' are missing; pass --params for the geometry to dead-reckon with");
+    q.wheel_radius_m = cfg.physical.geometry.wheel_radius_m;
+    q.half_track_m = cfg.physical.geometry.half_track_m;
   }
-  std::unique_ptr<Reference> ref;
-  if (!a.trajectory.empty()) ref = std::make_unique<Reference>(LoadReference(a.trajectory));
-  else if (!log.has_desired()) {
-    throw BadArgument(a.log + ": no desired trajectory columns (s_d_m, psi_d_rad, u1_d_mps, u6_d_radps); pass --trajectory NAME");
-  }
-  // An explicit trajectory wins over the log's own columns.
-  RunLog scored = log;
-  if (ref) {
-    scored.s_d_m.clear();
-    scored.psi_d_rad.clear();
-    scored.u1_d_mps.clear();
-    scored.u6_d_radps.clear();
-  }
-  const TrackingIndices idx = ScoreRun(scored, r, b, ref.get());
-  if (a.json) {
-    Json j = Json::Object();
-    j["log"] = a.log;
-    j["trajectory"] = ref ? ref->name() : log.trajectory;
-    j["controller"] = log.controller;
-    j["samples"] = log.size();
-    j["indices"] = IndicesJson(idx);
-    PrintJson(j);
-  } else {
-    std::ostringstream title;
-    title << a.log << ": " << (log.controller.empty() ? "?" : log.controller) << " on "
-          << (ref ? ref->name() : log.trajectory) << " (" << log.size() << " samples)";
-    Say(false, FormatIndicesTable(idx, title.str()));
-  }
+  if (!a.trajectory.empty()) q.reference = LoadReference(a.trajectory);
+  const control::ScoreResult r = control::ScoreLog(q);
+  if (a.json) PrintJson(control::ToJson(r));
+  else Say(false, control::FormatText(r));
 }
 
 }  // namespace

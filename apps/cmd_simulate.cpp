@@ -1,11 +1,7 @@
 // wmrid simulate: a parameter file and a DAC command table -> a run log (open loop).
-#include <cmath>
-#include <sstream>
-
 #include "common.hpp"
-#include "wmrid/control/runner.hpp"
+#include "wmrid/control/output.hpp"
 #include "wmrid/datasets/csv.hpp"
-#include "wmrid/datasets/error.hpp"
 #include "wmrid/datasets/params_io.hpp"
 #include "wmrid/datasets/run_log.hpp"
 
@@ -22,56 +18,26 @@ struct SimulateArgs {
 };
 
 void RunSimulate(const SimulateArgs& a, const std::string& command_line) {
-  RobotConfig cfg = ReadParams(a.params);
-  if (!a.calibration.empty()) ApplyParamOverlay(a.calibration, cfg);
-  if (a.no_load) cfg.physical.load.present = false;
+  control::SimulateRequest q;
+  q.params = ReadParams(a.params);
+  if (!a.calibration.empty()) ApplyParamOverlay(a.calibration, q.params);
   const CsvTable table = ReadCsv(a.commands, CsvReadOptions{{"t_s", "dac_left_V", "dac_right_V"}, {}, 1});
-  const auto& t = table.Column("t_s");
-  const double T = cfg.control.period_s;
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    if (std::abs(t[i] - static_cast<double>(i) * T) > 1e-6 * T * static_cast<double>(i + 1)) {
-      std::ostringstream os;
-      os << "t_s must run 0, " << T << ", " << 2 * T << ", ... at the control period of " << a.params
-         << " (control.period_s = " << T << "); found " << t[i];
-      throw InputError(a.commands, table.row_line[i], 1, "t_s", os.str());
-    }
-  }
-  ReplayController ctrl(table.Column("dac_left_V"), table.Column("dac_right_V"));
-  RunOptions o;
-  o.seed = a.seed;
-  o.samples = static_cast<int>(t.size()) + static_cast<int>(std::lround(a.settle_s / T));
-  o.trajectory = "open-loop:" + a.commands;
-  o.synthetic_note = "simulated: " + command_line;
-  if (a.initial_swing_rad != 0) {
-    if (!cfg.physical.load.present) throw BadArgument("--initial-swing needs a load (the parameter file has load.present: 0)");
-    o.initial.swing_rad = a.initial_swing_rad;
-  }
-  const RunResult r = RunClosedLoop(cfg, ctrl, o);
-  WriteRunLog(a.log, r.log);
-
-  const PlantState& end = r.states.back();
-  if (a.json) {
-    Json j = Json::Object();
-    j["log"] = a.log;
-    j["samples"] = r.log.size();
-    j["final"]["x_m"] = end.x_m;
-    j["final"]["y_m"] = end.y_m;
-    j["final"]["psi_rad"] = end.psi_rad;
-    j["final"]["s_m"] = end.s_m;
-    j["peak_current_A"]["left"] = r.peak_current_A[0];
-    j["peak_current_A"]["right"] = r.peak_current_A[1];
-    j["peak_clamped_samples"] = r.peak_clamped_samples;
-    j["over_continuous_samples"] = r.over_continuous_samples;
-    PrintJson(j);
-  } else {
-    std::ostringstream os;
-    os << "simulated " << r.log.size() << " samples (" << r.log.size() * T << " s) of " << a.params
-       << "\n  final pose: x " << end.x_m << " m, y " << end.y_m << " m, heading " << end.psi_rad
-       << " rad, path " << end.s_m << " m\n  peak current: left " << r.peak_current_A[0] << " A, right "
-       << r.peak_current_A[1] << " A; samples over the continuous limit: " << r.over_continuous_samples
-       << ", clamped at the peak: " << r.peak_clamped_samples << "\n  log: " << a.log << "\n";
-    Say(false, os.str());
-  }
+  q.t_s = table.Column("t_s");
+  q.dac_left_V = table.Column("dac_left_V");
+  q.dac_right_V = table.Column("dac_right_V");
+  q.row_line = table.row_line;
+  q.params_source = a.params;
+  q.commands_source = a.commands;
+  q.seed = a.seed;
+  q.settle_s = a.settle_s;
+  q.no_load = a.no_load;
+  q.initial_swing_rad = a.initial_swing_rad;
+  q.command_line = command_line;
+  q.log_path = a.log;
+  const control::SimulateResult r = control::Simulate(q);
+  WriteRunLog(a.log, r.run.log);
+  if (a.json) PrintJson(control::ToJson(r));
+  else Say(false, control::FormatText(r));
 }
 
 }  // namespace

@@ -13,6 +13,8 @@
 #include <variant>
 #include <vector>
 
+#include "wmrid/datasets/json.hpp"
+
 namespace wmrid::app {
 
 // Exit statuses of DESIGN.md §7.
@@ -119,6 +121,7 @@ class Json {
 
 // Prints the JSON object on stdout (the only thing `--json` prints there).
 inline void PrintJson(const Json& j) { std::printf("%s\n", j.Dump().c_str()); }
+inline void PrintJson(const wmrid::Json& j) { std::printf("%s\n", DumpJson(j).c_str()); }
 
 // Human-readable text: stderr when --json owns stdout, else stdout.
 inline void Say(bool json_mode, const std::string& text) {

@@ -1,12 +1,12 @@
 # calibration/ layer: Ceres fits of the bench calibrations of thesis Appendix B (DESIGN.md §1):
 # DAC - amplifier lines, no-load actuator friction curves, the torque constant; the synthetic
-# bench-data generator and the B.1 - B.6 style figures.
+# bench-data generator. Its figures are drawn in report/ (calibration_figures.hpp).
 wmrid_layer(NAME calibration
   SOURCES
     src/robust_fit.cpp
     src/amplifier.cpp
     src/noload.cpp
     src/bench_generator.cpp
-    src/plots.cpp
+    src/format.cpp
     src/calibration_output.cpp
-  DEPS wmrid::models wmrid::datasets wmrid::report Ceres::ceres)
+  DEPS wmrid::models wmrid::datasets Ceres::ceres)

@@ -10,4 +10,6 @@ wmrid_layer(NAME control
     src/scores.cpp
     src/tuning.cpp
     src/compare.cpp
+    src/jobs.cpp
+    src/output.cpp
   DEPS wmrid::models wmrid::datasets opencv_core)

@@ -8,4 +8,4 @@ wmrid_layer(NAME datasets
     src/params_io.cpp
     src/structured_file.cpp
     src/run_log.cpp
-  DEPS wmrid::models opencv_core)
+  DEPS wmrid::models nlohmann_json::nlohmann_json opencv_core)

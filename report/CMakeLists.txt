@@ -1,3 +1,10 @@
-# report/ layer: plots drawn with OpenCV and written as PNG (DESIGN.md §1). Takes plain vectors:
-# no Ceres, no other wmrid layer.
-wmrid_layer(NAME report SOURCES src/plot.cpp src/html.cpp DEPS opencv_core opencv_imgproc opencv_imgcodecs)
+# report/ layer: the figures (OpenCV drawing -> PNG) and the HTML report of the results the other
+# layers hand it (DESIGN.md §1, §10): it may use their result types, none of them uses it.
+wmrid_layer(NAME report
+  SOURCES
+    src/plot.cpp
+    src/html.cpp
+    src/calibration_figures.cpp
+    src/compare_figures.cpp
+  DEPS wmrid::calibration wmrid::control opencv_core
+  PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)

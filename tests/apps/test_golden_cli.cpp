@@ -22,6 +22,7 @@ const std::string kGolden = "tests/data/golden/cli/";
 struct Case {
   std::string name, args;
 };
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 
 std::vector<Case> ReadCases() {
   std::vector<Case> cases;

@@ -1,5 +1,7 @@
 // InputError: every problem with user input (files, their lines, cells and keys) that the
 // datasets layer finds. apps/ turns it into exit status 2 (DESIGN.md §7).
+// NoUsableResult: a library job ran on valid input but has no result to give (not identifiable,
+// infeasible, the solver failed); apps/ turns it into exit status 3.
 #pragma once
 
 #include <stdexcept>
@@ -17,6 +19,11 @@ struct InputError : std::runtime_error {
   int column = 0;
   std::string key;
   std::string message;  // the message alone, without the location prefix
+};
+
+// what() says why there is no result, in the words the command line prints after "no usable result:".
+struct NoUsableResult : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 }  // namespace wmrid

@@ -1,31 +1,25 @@
-#include "wmrid/calibration/plots.hpp"
+#include "wmrid/report/calibration_figures.hpp"
+
+#include "wmrid/calibration/format.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-namespace wmrid::calibration {
+namespace wmrid::report {
+
+using calibration::FitResult;
+using calibration::FormatValueStd;
+using calibration::Loss;
+using calibration::LossName;
 namespace {
 
 const cv::Scalar kGrey(150, 150, 150);
 const cv::Scalar kRed(0, 0, 200);
 
-int Decimals(double std) {
-  if (!(std > 0) || !std::isfinite(std)) return 4;
-  return std::clamp(1 - static_cast<int>(std::floor(std::log10(std))), 0, 12);
-}
-
-std::string Fixed(double v, int decimals) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", decimals, v);
-  std::string s = b;
-  if (s.find_first_not_of("-0.") == std::string::npos && s[0] == '-') s.erase(0, 1);  // no "-0.000"
-  return s;
-}
-
 // " + 0.0737 w" / " - 0.0021 w^2"
 std::string Term(double c, int decimals, const std::string& var) {
-  return (c < 0 ? " - " : " + ") + Fixed(std::fabs(c), decimals) + (var.empty() ? "" : " " + var);
+  return (c < 0 ? " - " : " + ") + calibration::FormatFixed(std::fabs(c), decimals) + (var.empty() ? "" : " " + var);
 }
 
 plot::Series Points(const std::string& label, plot::Marker marker, std::vector<double> x, std::vector<double> y,
@@ -103,11 +97,6 @@ std::pair<double, double> Room(const std::vector<double>& y, double grow, bool b
 
 }  // namespace
 
-std::string FormatValueStd(double value, double std) {
-  const int d = Decimals(std);
-  return Fixed(value, d) + " +/- " + Fixed(std, d);
-}
-
 plot::Figure AmplifierFigure(const AmplifierData& d, const AmplifierFit& fit) {
   const FitResult& f = fit.line.fit;
   plot::Figure fig;
@@ -143,8 +132,8 @@ plot::Figure AmplifierFigure(const AmplifierData& d, const AmplifierFit& fit) {
   }
   const auto [vmin, vmax] = std::minmax_element(d.dac_V.begin(), d.dac_V.end());
   top.series.push_back(Curve("fit I = g V + o", f, *vmin, *vmax, cv::Scalar(0, 0, 0)));
-  const int dec = Decimals(std::min(f.std[0], f.std[1]));
-  top.notes.push_back("I = " + Fixed(f.coef[1], dec) + " V" + Term(f.coef[0], dec, ""));
+  const int dec = calibration::DecimalsForStd(std::min(f.std[0], f.std[1]));
+  top.notes.push_back("I = " + calibration::FormatFixed(f.coef[1], dec) + " V" + Term(f.coef[0], dec, ""));
   top.notes.push_back("g = " + FormatValueStd(f.coef[1], f.std[1]) + " A/V");
   top.notes.push_back("o = " + FormatValueStd(f.coef[0], f.std[0]) + " A");
   top.notes.push_back(StatsLine(f, "A"));
@@ -208,8 +197,8 @@ plot::Figure NoloadFigure(const NoloadData& d, const NoloadFit& fit, int directi
   const auto [wmin, wmax] = std::minmax_element(x.begin(), x.end());
   top.series.push_back(Curve("fit I0 = c0 + c1 w + c2 w^2", f, std::min(0.0, *wmin), std::max(0.0, *wmax),
                              cv::Scalar(0, 0, 0)));
-  const int dec = Decimals(*std::min_element(f.std.begin(), f.std.end()));
-  top.notes.push_back("I0 = " + Fixed(f.coef[0], dec) + Term(f.coef[1], dec, "w") + Term(f.coef[2], dec, "w^2"));
+  const int dec = calibration::DecimalsForStd(*std::min_element(f.std.begin(), f.std.end()));
+  top.notes.push_back("I0 = " + calibration::FormatFixed(f.coef[0], dec) + Term(f.coef[1], dec, "w") + Term(f.coef[2], dec, "w^2"));
   top.notes.push_back("c0 = " + FormatValueStd(f.coef[0], f.std[0]) + " A");
   top.notes.push_back("c1 = " + FormatValueStd(f.coef[1], f.std[1]) + " A s");
   top.notes.push_back("c2 = " + FormatValueStd(f.coef[2], f.std[2]) + " A s^2");
@@ -259,7 +248,7 @@ plot::Figure TorqueConstantFigure(const NoloadData& d, const NoloadFit& fit) {
   const auto [wmin, wmax] = std::minmax_element(all.begin(), all.end());
   top.series.push_back(Curve("fit K_t w", f, *wmin, *wmax, cv::Scalar(0, 0, 0)));
   top.notes.push_back("K_t = " + FormatValueStd(f.coef[0], f.std[0]) + " N m/A (wheel side)");
-  top.notes.push_back("motor side K_t / " + Fixed(d.gear_ratio, 1) + " = " +
+  top.notes.push_back("motor side K_t / " + calibration::FormatFixed(d.gear_ratio, 1) + " = " +
                       FormatValueStd(fit.motor_torque_constant_Nm_per_A, fit.motor_torque_constant_std) + " N m/A");
   top.notes.push_back(StatsLine(f, "V"));
   top.notes.push_back(ResidualLine(f, "V"));
@@ -278,4 +267,4 @@ plot::Figure TorqueConstantFigure(const NoloadData& d, const NoloadFit& fit) {
   return fig;
 }
 
-}  // namespace wmrid::calibration
+}  // namespace wmrid::report

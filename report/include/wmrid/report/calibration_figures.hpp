@@ -8,10 +8,12 @@
 #include "wmrid/calibration/noload.hpp"
 #include "wmrid/report/plot.hpp"
 
-namespace wmrid::calibration {
+namespace wmrid::report {
 
-// "1.26752 +/- 0.00011": the value to the decimal of the sigma's second significant digit.
-std::string FormatValueStd(double value, double std);
+using calibration::AmplifierData;
+using calibration::AmplifierFit;
+using calibration::NoloadData;
+using calibration::NoloadFit;
 
 plot::Figure AmplifierFigure(const AmplifierData& data, const AmplifierFit& fit);
 // One direction of a motor set (+1 forward, -1 reverse); the fit must hold that direction.
@@ -19,4 +21,4 @@ plot::Figure NoloadFigure(const NoloadData& data, const NoloadFit& fit, int dire
 // The back-EMF line V - I R_a = K_t w over both directions.
 plot::Figure TorqueConstantFigure(const NoloadData& data, const NoloadFit& fit);
 
-}  // namespace wmrid::calibration
+}  // namespace wmrid::report

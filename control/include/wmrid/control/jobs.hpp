@@ -1,0 +1,146 @@
+// The control layer's jobs, one call each (STYLE.md "Library and command line"): a request with
+// the inputs already read (parameter sets with their calibration applied, the reference) and the
+// options, a result with everything the command line, the demo, the Python module and a user's
+// program show of it. Nothing here reads or writes a file; the `*_source` strings only name the
+// inputs in metadata and messages.
+//
+// Errors: std::invalid_argument for a bad option or a parameter set out of its domain (the
+// message names the option or the key), wmrid::NoUsableResult for a valid request without a
+// result (an infeasible trajectory without `force`).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "wmrid/control/compare.hpp"
+#include "wmrid/control/controllers.hpp"
+#include "wmrid/control/feasibility.hpp"
+#include "wmrid/control/reference.hpp"
+#include "wmrid/control/runner.hpp"
+#include "wmrid/control/scores.hpp"
+#include "wmrid/control/tuning.hpp"
+#include "wmrid/models/params.hpp"
+
+namespace wmrid::control {
+
+using ::wmrid::Compare;
+using ::wmrid::CompareOptions;
+using ::wmrid::CompareResult;
+using ::wmrid::TuneGains;
+
+// ---------------------------------------------------------------------------------------------
+// One closed-loop run (`wmrid run`).
+
+struct RunRequest {
+  RobotConfig plant;                 // the plant; its load is replaced by the reference's
+  RobotConfig controller_params;     // what the controller is built from (calibration applied)
+  std::optional<Reference> reference;
+  ControllerKind controller = ControllerKind::kPD;
+  Gains gains = kThesisGains;
+  std::uint64_t seed = 1;
+  double settle_s = 10.0;            // the loop runs on after the trajectory (§7.3.1)
+  double friction_coefficient = FeasibilityOptions{}.friction_coefficient;  // for the slip check
+  bool force = false;                // run an infeasible trajectory anyway (with a warning)
+  std::string plant_source, controller_source, calibration_source;  // for the log's metadata
+  std::string command_line;          // how the log was made, for its `synthetic` metadata
+  std::string log_path, ff_table_path;  // where the caller writes them (named in the JSON)
+};
+
+struct RunOutcome {
+  RunResult run;                     // the log, with the run's metadata, and the plant's states
+  FeasibilityReport feasibility;     // of the reference for the controller's parameters
+  TrackingIndices indices;           // from the log alone (dead reckoning)
+  ControllerKind controller = ControllerKind::kPD;
+  Gains gains;
+  std::string trajectory;
+  double duration_s = 0, settle_s = 0;
+  int samples = 0;
+  double first_dac_clamp_t_s = -1;   // -1: never
+  std::optional<FeedForwardTable> ff_table;  // FF only
+  std::string ff_table_csv;          // the table as written for the robot (FF only)
+  std::string log_path, ff_table_path, plant_source, controller_source;
+  std::vector<std::string> warnings;
+};
+
+RunOutcome RunController(const RunRequest& request);
+
+// ---------------------------------------------------------------------------------------------
+// A desired trajectory's peaks, feasibility, table and §6.3 stretch (`wmrid trajectory`).
+
+struct TrajectoryRequest {
+  std::optional<Reference> reference;
+  std::optional<RobotConfig> params;  // feasibility and the joint table need one
+  std::string params_source;
+  double period_s = 0;                // table period; 0: the parameter set's, else 0.1 s
+  double friction_coefficient = FeasibilityOptions{}.friction_coefficient;
+  bool stretch = false;               // to `fraction` of the continuous current limit
+  double fraction = 0.9;
+  bool table = false;                 // build the DESIGN.md §4 table
+  std::string command_line;           // for the table's `synthetic` metadata
+};
+
+struct TrajectoryReport {
+  std::optional<Reference> reference;   // after the stretch, if any
+  std::optional<StretchResult> stretch;
+  double original_duration_s = 0;
+  TrajectoryPeaks peaks;
+  std::optional<FeasibilityReport> feasibility;
+  double period_s = 0;
+  std::string table_csv;                // when asked
+  std::string params_source;
+  double friction_coefficient = 0, fraction = 0;
+  bool feasible() const { return !feasibility || feasibility->feasible(); }
+};
+
+TrajectoryReport DescribeTrajectory(const TrajectoryRequest& request);
+
+// ---------------------------------------------------------------------------------------------
+// Tracking indices of a logged run (`wmrid score`).
+
+struct ScoreRequest {
+  RunLog log;
+  std::string log_source;
+  std::optional<double> wheel_radius_m, half_track_m;  // default: the log's metadata
+  std::optional<Reference> reference;                  // default: the log's desired columns
+};
+
+struct ScoreResult {
+  TrackingIndices indices;
+  std::string log_source, trajectory, controller;
+  std::size_t samples = 0;
+};
+
+ScoreResult ScoreLog(const ScoreRequest& request);
+
+// ---------------------------------------------------------------------------------------------
+// The plant under a DAC table, open loop (`wmrid simulate`).
+
+struct SimulateRequest {
+  RobotConfig params;                 // the plant (calibration applied)
+  std::string params_source;
+  std::vector<double> t_s, dac_left_V, dac_right_V;  // at the control period from 0
+  std::vector<int> row_line;          // file line of each row, for messages (may be empty)
+  std::string commands_source;
+  std::uint64_t seed = 1;
+  double settle_s = 0;                // 0 V after the table
+  bool no_load = false;
+  double initial_swing_rad = 0;       // the load is released from this angle
+  std::string command_line;
+  std::string log_path;
+};
+
+struct SimulateResult {
+  RunResult run;
+  std::string log_path, params_source;
+  double period_s = 0;
+};
+
+SimulateResult Simulate(const SimulateRequest& request);
+
+// ---------------------------------------------------------------------------------------------
+// Throws std::invalid_argument "<source>: key '<name>': out of its domain" if `config` is not valid.
+void RequireValidParams(const RobotConfig& config, const std::string& source);
+
+}  // namespace wmrid::control

@@ -1,0 +1,279 @@
+#include "wmrid/control/jobs.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "wmrid/datasets/csv.hpp"
+#include "wmrid/datasets/error.hpp"
+
+namespace wmrid::control {
+namespace {
+
+TrajectoryPeaks Peaks(const Reference& ref) {
+  if (ref.trajectory()) return FindPeaks(*ref.trajectory());
+  TrajectoryPeaks p;
+  for (double t = 0; t <= ref.duration_s() + 1e-9; t += 0.01) {
+    const DesiredState d = ref.At(t);
+    p.u1_mps = std::max(p.u1_mps, std::abs(d.u1_mps));
+    p.du1_mps2 = std::max(p.du1_mps2, std::abs(d.du1_mps2));
+    p.u6_radps = std::max(p.u6_radps, std::abs(d.u6_radps));
+    p.du6_radps2 = std::max(p.du6_radps2, std::abs(d.du6_radps2));
+  }
+  return p;
+}
+
+std::string TableCsv(const Reference& ref, const RobotConfig* cfg, double T, const std::string& command) {
+  std::vector<std::pair<std::string, std::string>> meta = {{"format", "wmrid-desired-trajectory 1"},
+                                                           {"trajectory", ref.name()},
+                                                           {"control_period_s", FormatNumber(T)},
+                                                           {"synthetic", "computed: " + command}};
+  if (ref.load().present) {
+    meta.emplace_back("load_mass_kg", FormatNumber(ref.load().mass_kg));
+    meta.emplace_back("load_arm_length_m", FormatNumber(ref.load().arm_length_m));
+    meta.emplace_back("load_pivot_height_m", FormatNumber(ref.load().pivot_height_m));
+  }
+  std::vector<std::string> header = {"t_s", "s_m", "psi_rad", "u1_mps", "u6_radps", "du1_mps2", "du6_radps2", "x_m", "y_m"};
+  std::vector<std::vector<double>> cols;
+  if (ref.trajectory()) {
+    const double r = cfg ? cfg->physical.geometry.wheel_radius_m : 1.0;
+    const double b = cfg ? cfg->physical.geometry.half_track_m : 1.0;
+    const TrajectoryTable t = Sample(*ref.trajectory(), r, b, T);
+    cols = {t.t_s, t.s_m, t.psi_rad, t.u1_mps, t.u6_radps, t.du1_mps2, t.du6_radps2, t.x_m, t.y_m};
+    if (cfg) {
+      for (const char* h : {"theta_left_rad", "theta_right_rad", "dtheta_left_radps", "dtheta_right_radps",
+                            "ddtheta_left_radps2", "ddtheta_right_radps2"}) {
+        header.emplace_back(h);
+      }
+      for (const auto* c : {&t.theta_left_rad, &t.theta_right_rad, &t.dtheta_left_radps, &t.dtheta_right_radps,
+                            &t.ddtheta_left_radps2, &t.ddtheta_right_radps2}) {
+        cols.push_back(*c);
+      }
+    }
+  } else {
+    cols.assign(9, {});
+    const int n = static_cast<int>(std::ceil(ref.duration_s() / T - 1e-9)) + 1;
+    for (int k = 0; k < n; ++k) {
+      const DesiredState d = ref.At(k * T);
+      const double v[9] = {k * T, d.s_m, d.psi_rad, d.u1_mps, d.u6_radps, d.du1_mps2, d.du6_radps2, d.x_m, d.y_m};
+      for (int j = 0; j < 9; ++j) cols[j].push_back(v[j]);
+    }
+  }
+  return FormatCsv(meta, header, cols);
+}
+
+// The first sample at which either DAC channel sits at its end code, or -1.
+double FirstDacClamp(const RobotConfig& plant, const RunLog& log) {
+  const double lsb = 2 * plant.sensors.dac_range_V / std::ldexp(1.0, static_cast<int>(plant.sensors.dac_bits));
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    if (std::abs(log.dac_left_V[i]) >= plant.sensors.dac_range_V - 1.5 * lsb ||
+        std::abs(log.dac_right_V[i]) >= plant.sensors.dac_range_V - 1.5 * lsb) {
+      return log.t_s[i];
+    }
+  }
+  return -1;
+}
+
+}  // namespace
+
+void RequireValidParams(const RobotConfig& config, const std::string& source) {
+  std::string why;
+  if (!config.physical.IsValid(&why)) throw std::invalid_argument(source + ": key '" + why + "': out of its domain");
+}
+
+RunOutcome RunController(const RunRequest& q) {
+  if (!q.reference) throw std::invalid_argument("RunController: no reference trajectory");
+  const Reference& ref = *q.reference;
+  RobotConfig plant = q.plant;
+  RobotConfig est = q.controller_params;
+  ApplyLoad(ref.load(), &plant);
+  ApplyLoad(ref.load(), &est);
+  RequireValidParams(plant, q.plant_source);
+  RequireValidParams(est, q.controller_source);
+  if (std::abs(plant.control.period_s - est.control.period_s) > 1e-12 * plant.control.period_s) {
+    throw std::invalid_argument("control.period_s differs between " + q.plant_source + " and " + q.controller_source);
+  }
+  if (!(q.settle_s >= 0) || !std::isfinite(q.settle_s)) throw std::invalid_argument("--settle must be >= 0");
+  if (!std::isfinite(q.gains.kp) || !std::isfinite(q.gains.kd)) throw std::invalid_argument("--kp and --kd must be finite");
+
+  RunOutcome out;
+  out.controller = q.controller;
+  out.gains = q.gains;
+  out.trajectory = ref.name();
+  out.duration_s = ref.duration_s();
+  out.settle_s = q.settle_s;
+  out.log_path = q.log_path;
+  out.plant_source = q.plant_source;
+  out.controller_source = q.controller_source;
+
+  // What the controller's own model says about the trajectory (§4.3, §6.2): refuse an
+  // infeasible one unless asked to run it anyway.
+  FeasibilityOptions fo;
+  fo.friction_coefficient = q.friction_coefficient;
+  fo.dac_range_V = est.sensors.dac_range_V;
+  out.feasibility = CheckFeasibility(est.physical, ref, fo);
+  if (!out.feasibility.feasible()) {
+    std::string msg = "trajectory " + ref.name() + " is infeasible for " + q.controller_source + ":";
+    for (const FeasibilityProblem& p : out.feasibility.problems) msg += "\n  " + p.message;
+    if (!q.force) {
+      throw NoUsableResult(msg + "\n(stretch it with `wmrid trajectory --stretch`, or pass --force to run it anyway)");
+    }
+    out.warnings.push_back(msg + "\n(running anyway: --force)");
+  }
+
+  const double T = plant.control.period_s;
+  out.samples = RunSamples(ref.duration_s(), T, q.settle_s);
+  auto ctrl = MakeController(q.controller, est, ref, q.gains, out.samples);
+  const DesiredColumns desired = MakeDesiredColumns(ref, T, out.samples);
+  RunOptions o;
+  o.seed = q.seed;
+  o.samples = out.samples;
+  o.trajectory = ref.name();
+  o.synthetic_note = "simulated: " + q.command_line;
+  o.desired = &desired;
+  out.run = RunClosedLoop(plant, *ctrl, o);
+  RunLog& log = out.run.log;
+  auto meta = [&](const std::string& k, const std::string& v) { log.extra_metadata.emplace_back(k, v); };
+  meta("plant_params", q.plant_source);
+  meta("controller_params", q.controller_source);
+  if (!q.calibration_source.empty()) meta("calibration", q.calibration_source);
+  meta("gain_kp", FormatNumber(q.gains.kp));
+  meta("gain_kd", FormatNumber(q.gains.kd));
+  // The geometry the controller dead-reckons with, so `wmrid score` can use the log alone.
+  meta("wheel_radius_m", FormatNumber(est.physical.geometry.wheel_radius_m));
+  meta("half_track_m", FormatNumber(est.physical.geometry.half_track_m));
+  meta("dac_clamped_samples", std::to_string(out.run.dac_clamped_samples));
+
+  if (q.controller == ControllerKind::kFF) {
+    const auto& ff = static_cast<const FeedForwardController&>(*ctrl).table();
+    out.ff_table = ff;
+    out.ff_table_path = q.ff_table_path;
+    out.ff_table_csv = FormatCsv({{"format", "wmrid-feedforward-table 1"},
+                                  {"trajectory", ref.name()},
+                                  {"controller_params", q.controller_source},
+                                  {"control_period_s", FormatNumber(T)},
+                                  {"synthetic", "computed: " + q.command_line}},
+                                 {"t_s", "dac_left_V", "dac_right_V"}, {ff.t_s, ff.dac_left_V, ff.dac_right_V});
+  }
+  out.indices = ScoreRun(log, est.physical.geometry.wheel_radius_m, est.physical.geometry.half_track_m);
+  if (out.run.dac_clamped_samples > 0) {
+    out.first_dac_clamp_t_s = FirstDacClamp(plant, log);
+    std::ostringstream os;
+    os << "the controller drove the plant into the DAC clamp (+-" << plant.sensors.dac_range_V << " V) at "
+       << out.run.dac_clamped_samples << " of " << out.samples << " samples, first at t = " << out.first_dac_clamp_t_s
+       << " s; the log records it (dac_clamped_samples)";
+    out.warnings.push_back(os.str());
+  }
+  if (out.run.peak_clamped_samples > 0) {
+    out.warnings.push_back("the amplifier current was clamped at its peak limit at " +
+                           std::to_string(out.run.peak_clamped_samples) + " samples");
+  }
+  return out;
+}
+
+TrajectoryReport DescribeTrajectory(const TrajectoryRequest& q) {
+  if (!q.reference) throw std::invalid_argument("DescribeTrajectory: no reference trajectory");
+  TrajectoryReport out;
+  out.reference = q.reference;
+  out.params_source = q.params_source;
+  out.friction_coefficient = q.friction_coefficient;
+  out.fraction = q.fraction;
+  std::optional<RobotConfig> cfg = q.params;
+  if (cfg) {
+    ApplyLoad(q.reference->load(), &*cfg);
+    RequireValidParams(*cfg, q.params_source);
+  } else if (q.stretch) {
+    throw std::invalid_argument("--stretch needs --params (the inverse dynamics gives the currents)");
+  }
+  if (!(q.fraction > 0 && q.fraction <= 1)) throw std::invalid_argument("--fraction must be in (0, 1]");
+  if (q.period_s < 0) throw std::invalid_argument("--period must be > 0");
+  out.period_s = q.period_s > 0 ? q.period_s : cfg ? cfg->control.period_s : 0.1;
+  out.original_duration_s = q.reference->duration_s();
+  if (q.stretch) {
+    if (!q.reference->trajectory()) throw std::invalid_argument("--stretch needs a preset or a spec, not a table");
+    out.stretch = StretchToCurrentLimit(cfg->physical, *q.reference->trajectory(), q.fraction);
+    out.reference = Reference(ScaleDuration(*q.reference->trajectory(), out.stretch->factor));
+  }
+  const Reference& ref = *out.reference;
+  out.peaks = Peaks(ref);
+  if (cfg) {
+    FeasibilityOptions fo;
+    fo.friction_coefficient = q.friction_coefficient;
+    fo.dac_range_V = cfg->sensors.dac_range_V;
+    out.feasibility = CheckFeasibility(cfg->physical, ref, fo);
+  }
+  if (q.table) out.table_csv = TableCsv(ref, cfg ? &*cfg : nullptr, out.period_s, q.command_line);
+  return out;
+}
+
+ScoreResult ScoreLog(const ScoreRequest& q) {
+  double r = 0, b = 0;
+  if (q.wheel_radius_m && q.half_track_m) {
+    r = *q.wheel_radius_m;
+    b = *q.half_track_m;
+  } else if (!LogGeometry(q.log, &r, &b)) {
+    throw std::invalid_argument(q.log_source +
+                                ": metadata 'wheel_radius_m' and 'half_track_m' are missing; pass --params for the "
+                                "geometry to dead-reckon with");
+  }
+  if (!q.reference && !q.log.has_desired()) {
+    throw std::invalid_argument(q.log_source +
+                                ": no desired trajectory columns (s_d_m, psi_d_rad, u1_d_mps, u6_d_radps); pass "
+                                "--trajectory NAME");
+  }
+  ScoreResult out;
+  out.log_source = q.log_source;
+  out.trajectory = q.reference ? q.reference->name() : q.log.trajectory;
+  out.controller = q.log.controller;
+  out.samples = q.log.size();
+  if (q.reference) {
+    // An explicit reference wins over the log's own columns.
+    RunLog scored = q.log;
+    scored.s_d_m.clear();
+    scored.psi_d_rad.clear();
+    scored.u1_d_mps.clear();
+    scored.u6_d_radps.clear();
+    out.indices = ScoreRun(scored, r, b, &*q.reference);
+  } else {
+    out.indices = ScoreRun(q.log, r, b);
+  }
+  return out;
+}
+
+SimulateResult Simulate(const SimulateRequest& q) {
+  RobotConfig cfg = q.params;
+  if (q.no_load) cfg.physical.load.present = false;
+  const double T = cfg.control.period_s;
+  if (q.dac_left_V.size() != q.t_s.size() || q.dac_right_V.size() != q.t_s.size()) {
+    throw std::invalid_argument("Simulate: the command columns differ in length");
+  }
+  for (std::size_t i = 0; i < q.t_s.size(); ++i) {
+    if (std::abs(q.t_s[i] - static_cast<double>(i) * T) > 1e-6 * T * static_cast<double>(i + 1)) {
+      std::ostringstream os;
+      os << "t_s must run 0, " << T << ", " << 2 * T << ", ... at the control period of " << q.params_source
+         << " (control.period_s = " << T << "); found " << q.t_s[i];
+      throw InputError(q.commands_source, i < q.row_line.size() ? q.row_line[i] : 0, 1, "t_s", os.str());
+    }
+  }
+  ReplayController ctrl(q.dac_left_V, q.dac_right_V);
+  RunOptions o;
+  o.seed = q.seed;
+  o.samples = static_cast<int>(q.t_s.size()) + static_cast<int>(std::lround(q.settle_s / T));
+  o.trajectory = "open-loop:" + q.commands_source;
+  o.synthetic_note = "simulated: " + q.command_line;
+  if (q.initial_swing_rad != 0) {
+    if (!cfg.physical.load.present) {
+      throw std::invalid_argument("--initial-swing needs a load (the parameter file has load.present: 0)");
+    }
+    o.initial.swing_rad = q.initial_swing_rad;
+  }
+  SimulateResult out;
+  out.run = RunClosedLoop(cfg, ctrl, o);
+  out.log_path = q.log_path;
+  out.params_source = q.params_source;
+  out.period_s = T;
+  return out;
+}
+
+}  // namespace wmrid::control
