@@ -6,6 +6,8 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_CXX_EXTENSIONS OFF)
+# The layers are static libraries that the Python module (a shared object) links too.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 # A compiler cache, where the machine has one, only speeds rebuilds; the build does not need it.
@@ -18,6 +20,7 @@ option(BUILD_TESTING "Build the GoogleTest suite" ON)
 option(WMRID_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
 option(WMRID_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(WMRID_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(WMRID_PYTHON "Build the wmrid Python module (pybind11)" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.0 REQUIRED)
@@ -44,6 +47,9 @@ add_subdirectory(control)
 add_subdirectory(calibration)
 add_subdirectory(identification)
 add_subdirectory(apps)
+if(WMRID_PYTHON)
+  add_subdirectory(python)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

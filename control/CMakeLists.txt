@@ -1,5 +1,6 @@
-# control/ layer: trajectory generation (Ch. 5); controllers and the closed-loop runner join this
-# source list (DESIGN.md §1). opencv_core for the cv::FileStorage spec reader.
+# control/ layer: trajectory generation (Ch. 5), the controllers (Ch. 4), the closed-loop runner,
+# tracking scores, feasibility and the before/after comparison (DESIGN.md §1). Reads no file itself:
+# trajectory specs and tables come through datasets/.
 wmrid_layer(NAME control
   SOURCES
     src/trajectory.cpp
@@ -12,4 +13,4 @@ wmrid_layer(NAME control
     src/compare.cpp
     src/jobs.cpp
     src/output.cpp
-  DEPS wmrid::models wmrid::datasets opencv_core)
+  DEPS wmrid::models wmrid::datasets)

@@ -8,4 +8,5 @@ wmrid_layer(NAME datasets
     src/params_io.cpp
     src/structured_file.cpp
     src/run_log.cpp
+    src/trajectory_files.cpp
   DEPS wmrid::models nlohmann_json::nlohmann_json opencv_core)

@@ -20,3 +20,8 @@ add_subdirectory(calibration)
 add_subdirectory(identification)
 add_subdirectory(apps)
 add_subdirectory(reliability)
+
+# DESIGN.md §1's layer arrows (scripts/check-layers.sh), and that the check fails, naming file and
+# line, on planted arrows the table forbids.
+add_test(NAME check_layers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME check_layers_fails_on_planted_arrows COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/test-check-layers.sh)

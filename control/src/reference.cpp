@@ -83,49 +83,8 @@ DesiredState Reference::At(double t_s) const {
 }
 
 Reference ReadReferenceCsv(const std::string& path) {
-  const CsvTable t = ReadCsv(path, CsvReadOptions{{"t_s", "s_m", "psi_rad", "u1_mps", "u6_radps",
-                                                   "du1_mps2", "du6_radps2"},
-                                                  {},
-                                                  2});
-  const auto& ts = t.Column("t_s");
-  const double dt = ts[1] - ts[0];
-  if (ts[0] != 0.0) throw InputError(path, t.row_line[0], 1, "t_s", "the table must start at t_s = 0");
-  if (!(dt > 0)) throw InputError(path, t.row_line[1], 1, "t_s", "t_s must increase");
-  std::vector<DesiredState> rows(ts.size());
-  for (std::size_t i = 0; i < ts.size(); ++i) {
-    if (std::abs(ts[i] - static_cast<double>(i) * dt) > 1e-6 * dt * static_cast<double>(i + 1)) {
-      throw InputError(path, t.row_line[i], 1, "t_s",
-                       "t_s must be uniformly spaced (step " + FormatNumber(dt) + " s from the first rows)");
-    }
-    DesiredState& d = rows[i];
-    d.t_s = static_cast<double>(i) * dt;
-    d.s_m = t.Column("s_m")[i];
-    d.psi_rad = t.Column("psi_rad")[i];
-    d.u1_mps = t.Column("u1_mps")[i];
-    d.u6_radps = t.Column("u6_radps")[i];
-    d.du1_mps2 = t.Column("du1_mps2")[i];
-    d.du6_radps2 = t.Column("du6_radps2")[i];
-    if (t.Has("x_m")) d.x_m = t.Column("x_m")[i];
-    if (t.Has("y_m")) d.y_m = t.Column("y_m")[i];
-  }
-  LoadSpec load;
-  const char* keys[] = {"load_mass_kg", "load_arm_length_m", "load_pivot_height_m"};
-  double v[3] = {0, 0, 0};
-  int found = 0;
-  for (int j = 0; j < 3; ++j) {
-    if (auto m = t.Meta(keys[j])) {
-      if (!ParseNumber(*m, &v[j]) || v[j] < 0) {
-        throw InputError(path, t.MetaLine(keys[j]), 0, keys[j], "not a non-negative number: '" + *m + "'");
-      }
-      ++found;
-    }
-  }
-  if (found != 0 && found != 3) {
-    throw InputError(path, 0, 0, "load_mass_kg", "give all of load_mass_kg, load_arm_length_m, load_pivot_height_m or none");
-  }
-  if (found == 3 && v[0] > 0) load = LoadSpec{true, v[0], v[1], v[2]};
-  std::string name = t.Meta("trajectory").value_or(path);
-  return Reference(std::move(name), std::move(rows), load);
+  DesiredTable t = ReadDesiredTable(path);
+  return Reference(std::move(t.name), std::move(t.rows), t.load);
 }
 
 Reference LoadReference(const std::string& name_or_path) {

@@ -39,10 +39,8 @@ class Reference {
   double dt_ = 0;
 };
 
-// A DESIGN.md §4 desired trajectory table: columns t_s, s_m, psi_rad, u1_mps, u6_radps,
-// du1_mps2, du6_radps2 (x_m, y_m and the joint columns are ignored); t_s from 0 in uniform steps.
-// Optional metadata: `trajectory` (the name), `load_mass_kg`, `load_arm_length_m`,
-// `load_pivot_height_m` (all three or none). Throws InputError naming file, line and column.
+// A DESIGN.md §4 desired trajectory table (datasets/trajectory_files.hpp, ReadDesiredTable) as a
+// Reference.
 Reference ReadReferenceCsv(const std::string& path);
 
 // The preset name, else a DESIGN.md §4 table (*.csv), else a YAML/JSON spec (ReadTrajectorySpec).

@@ -33,33 +33,9 @@
 #include <string>
 #include <vector>
 
+#include "wmrid/datasets/trajectory_files.hpp"
+
 namespace wmrid {
-
-// The payload a preset carries (DESIGN.md §5, thesis §6.4, §6.5): a mass at the end of a rigid arm
-// hung from a pivot above G. Plain data; whoever builds the plant turns it into LoadParams.
-struct LoadSpec {
-  bool present = false;
-  double mass_kg = 0.0;         // m_E
-  double arm_length_m = 0.0;    // z: pivot to load centre
-  double pivot_height_m = 0.0;  // k: pivot above G
-};
-
-// One segment of path and time law (see the header comment). Speeds are along the lane, and at
-// the segment ends, where the slope is zero, they are the forward speed u1.
-struct TrajectorySegment {
-  double along_m = 0.0;           // x_l > 0
-  double lateral_offset_m = 0.0;  // y_l: > 0 to the left, < 0 to the right, 0 straight
-  double duration_s = 0.0;        // T > 0
-  double start_speed_mps = 0.0;   // >= 0
-  double end_speed_mps = 0.0;     // >= 0
-};
-
-TrajectorySegment RestToRest(double along_m, double duration_s, double lateral_offset_m = 0.0);
-TrajectorySegment RestToSpeed(double along_m, double duration_s, double end_speed_mps);
-TrajectorySegment ConstantSpeed(double along_m, double duration_s);  // at along_m / duration_s
-TrajectorySegment SpeedToRest(double along_m, double duration_s, double start_speed_mps);
-
-struct DesiredState;
 
 // A validated sequence of segments starting at rest at the origin with heading 0 and ending at
 // rest with heading 0. Immutable; the per-segment coefficients and arc-length tables are built once.
@@ -92,19 +68,6 @@ class Trajectory {
   double path_length_m_ = 0.0;
   double end_x_m_ = 0.0;
   double end_y_m_ = 0.0;
-};
-
-// The desired state at one instant (DESIGN.md §4 columns).
-struct DesiredState {
-  double t_s = 0.0;
-  double s_m = 0.0;           // path length
-  double psi_rad = 0.0;       // heading
-  double u1_mps = 0.0;        // forward speed ds/dt
-  double u6_radps = 0.0;      // yaw rate dpsi/dt
-  double du1_mps2 = 0.0;
-  double du6_radps2 = 0.0;
-  double x_m = 0.0;           // position of G in the lane frame
-  double y_m = 0.0;
 };
 
 // The state at time t_s. Before 0: the start pose at rest; after the end: the final pose with zero
@@ -144,14 +107,10 @@ Trajectory MakeLaneChange(std::string name, double along_m, double offset_m, dou
 std::vector<std::string> PresetNames();
 Trajectory MakePreset(const std::string& name);
 
-// A custom trajectory from a YAML or JSON spec read with cv::FileStorage (YAML files start with
-// the "%YAML:1.0" line cv::FileStorage requires):
-//   type: lane_change           length_m, offset_m, duration_s
-//   type: straight              segments: [{law, length_m, duration_s, speed_mps}, ...]
-//                               law: rest_to_rest | rest_to_speed | constant_speed | speed_to_rest
-//                               (speed_mps: end speed / start speed; constant: length / duration)
-// optional: name (default: the file name), load: {mass_kg, arm_length_m, pivot_height_m}.
-// Any problem throws wmrid::InputError naming the file and the dotted key.
+// The trajectory a spec describes (datasets/trajectory_files.hpp); a problem with how its segments
+// join throws InputError naming the spec's file and key.
+Trajectory TrajectoryFromSpec(const TrajectorySpec& spec);
+// ReadTrajectorySpecFile, then TrajectoryFromSpec.
 Trajectory ReadTrajectorySpec(const std::string& path);
 
 }  // namespace wmrid

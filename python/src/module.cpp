@@ -1,0 +1,197 @@
+// The wmrid Python module: the library's entry points with numpy arrays and dicts. Each job's
+// result is the dict of the JSON its command prints (the same serialiser), so a script and the
+// command line see the same fields and the same numbers. Files are read through datasets/ exactly
+// as the command line reads them; errors raise wmrid.InputError (a ValueError: the message names
+// the file, line, column or key), wmrid.NoUsableResult (a RuntimeError) or ValueError.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "wmrid/control/output.hpp"
+#include "wmrid/datasets/csv.hpp"
+#include "wmrid/datasets/error.hpp"
+#include "wmrid/datasets/json.hpp"
+#include "wmrid/datasets/params_io.hpp"
+#include "wmrid/datasets/run_log.hpp"
+
+namespace py = pybind11;
+
+namespace wmrid::python {
+namespace {
+
+py::object ToPython(const Json& j) { return py::module_::import("json").attr("loads")(DumpJson(j)); }
+
+py::array_t<double> Array(const std::vector<double>& v) { return py::array_t<double>(v.size(), v.data()); }
+
+// A run log as a dict: its metadata and every column it has, as numpy arrays.
+py::dict RunLogDict(const RunLog& log) {
+  py::dict d;
+  d["path"] = log.path;
+  d["robot"] = log.robot;
+  d["trajectory"] = log.trajectory;
+  d["controller"] = log.controller;
+  d["synthetic"] = log.synthetic_note;
+  d["control_period_s"] = log.control_period_s;
+  d["seed"] = log.seed;
+  d["load_present"] = log.load_present;
+  py::dict meta;
+  for (const auto& [k, v] : log.extra_metadata) meta[py::str(k)] = v;
+  d["metadata"] = meta;
+  py::dict columns;
+  const std::pair<const char*, const std::vector<double>*> all[] = {
+      {"t_s", &log.t_s},
+      {"wheel_left_rad", &log.wheel_left_rad},
+      {"wheel_right_rad", &log.wheel_right_rad},
+      {"dac_left_V", &log.dac_left_V},
+      {"dac_right_V", &log.dac_right_V},
+      {"current_left_A", &log.current_left_A},
+      {"current_right_A", &log.current_right_A},
+      {"swing_rad", &log.swing_rad},
+      {"s_d_m", &log.s_d_m},
+      {"psi_d_rad", &log.psi_d_rad},
+      {"u1_d_mps", &log.u1_d_mps},
+      {"u6_d_radps", &log.u6_d_radps}};
+  for (const auto& [name, column] : all)
+    if (!column->empty()) columns[name] = Array(*column);
+  d["columns"] = columns;
+  return d;
+}
+
+RobotConfig ReadWithCalibration(const std::string& params, const std::optional<std::string>& calibration) {
+  RobotConfig c = ReadParams(params);
+  if (calibration) ApplyParamOverlay(*calibration, c);
+  return c;
+}
+
+py::dict Trajectory(const std::string& trajectory, const std::optional<std::string>& params,
+                    const std::optional<std::string>& calibration, double period_s, double mu, bool stretch,
+                    double fraction) {
+  control::TrajectoryRequest q;
+  q.reference = LoadReference(trajectory);
+  if (params) q.params = ReadWithCalibration(*params, calibration);
+  q.params_source = params.value_or("");
+  q.period_s = period_s;
+  q.friction_coefficient = mu;
+  q.stretch = stretch;
+  q.fraction = fraction;
+  q.table = true;
+  q.command_line = "wmrid.trajectory('" + trajectory + "')";
+  const control::TrajectoryReport r = control::DescribeTrajectory(q);
+  py::dict d = ToPython(control::ToJson(r));
+  d["feasible"] = r.feasible();
+  d["table_csv"] = r.table_csv;
+  return d;
+}
+
+py::dict Score(const std::string& log, const std::optional<std::string>& trajectory,
+               const std::optional<std::string>& params) {
+  control::ScoreRequest q;
+  q.log = ReadRunLog(log);
+  q.log_source = log;
+  if (params) {
+    const RobotConfig cfg = ReadParams(*params);
+    q.wheel_radius_m = cfg.physical.geometry.wheel_radius_m;
+    q.half_track_m = cfg.physical.geometry.half_track_m;
+  }
+  if (trajectory) q.reference = LoadReference(*trajectory);
+  return ToPython(control::ToJson(control::ScoreLog(q)));
+}
+
+py::dict Run(const std::string& plant, const std::string& controller, const std::string& controller_params,
+             const std::string& trajectory, std::uint64_t seed, const std::optional<std::string>& calibration,
+             double settle_s, double kp, double kd, bool force) {
+  control::RunRequest q;
+  q.plant = ReadParams(plant);
+  q.controller_params = ReadWithCalibration(controller_params, calibration);
+  q.reference = LoadReference(trajectory);
+  q.controller = ParseControllerKind(controller);
+  q.gains = Gains{kp, kd};
+  q.seed = seed;
+  q.settle_s = settle_s;
+  q.force = force;
+  q.plant_source = plant;
+  q.controller_source = controller_params;
+  q.calibration_source = calibration.value_or("");
+  q.command_line = "wmrid.run(controller='" + controller + "', trajectory='" + trajectory + "', seed=" +
+                   std::to_string(seed) + ")";
+  const control::RunOutcome r = control::RunController(q);
+  py::dict d = ToPython(control::ToJson(r));
+  d["log"] = RunLogDict(r.run.log);
+  d["warnings"] = r.warnings;
+  return d;
+}
+
+py::dict Simulate(const std::string& params, const std::string& commands, std::uint64_t seed,
+                  const std::optional<std::string>& calibration, double settle_s, bool no_load,
+                  double initial_swing_rad) {
+  control::SimulateRequest q;
+  q.params = ReadWithCalibration(params, calibration);
+  const CsvTable table = ReadCsv(commands, CsvReadOptions{{"t_s", "dac_left_V", "dac_right_V"}, {}, 1});
+  q.t_s = table.Column("t_s");
+  q.dac_left_V = table.Column("dac_left_V");
+  q.dac_right_V = table.Column("dac_right_V");
+  q.row_line = table.row_line;
+  q.params_source = params;
+  q.commands_source = commands;
+  q.seed = seed;
+  q.settle_s = settle_s;
+  q.no_load = no_load;
+  q.initial_swing_rad = initial_swing_rad;
+  q.command_line = "wmrid.simulate('" + params + "', '" + commands + "', seed=" + std::to_string(seed) + ")";
+  const control::SimulateResult r = control::Simulate(q);
+  py::dict d = ToPython(control::ToJson(r));
+  d["log"] = RunLogDict(r.run.log);
+  return d;
+}
+
+py::dict CompareParams(const std::string& plant, const std::string& before, const std::string& after,
+                       const std::vector<std::string>& trajectories, const std::vector<std::string>& controllers,
+                       std::uint64_t seed, const std::optional<std::string>& calibration, bool plant_is_model) {
+  CompareOptions o;
+  o.trajectories = trajectories;
+  o.controllers = controllers;
+  o.seed = seed;
+  const CompareResult r = control::Compare(ReadParams(plant), ReadWithCalibration(before, calibration),
+                                           ReadWithCalibration(after, calibration), o);
+  py::dict d = ToPython(control::ToJson(r, control::CompareSources{plant, before, after, plant_is_model}));
+  d["text"] = control::FormatCompareTables(r, o, control::CompareSources{plant, before, after, plant_is_model});
+  return d;
+}
+
+}  // namespace
+}  // namespace wmrid::python
+
+PYBIND11_MODULE(_wmrid, m) {
+  using namespace wmrid::python;
+  namespace w = wmrid;
+  m.doc() = "wmrid: calibrate and identify wheeled mobile robots from their logs (the C++ library's entry points)";
+  py::register_exception<w::InputError>(m, "InputError", PyExc_ValueError);
+  py::register_exception<w::NoUsableResult>(m, "NoUsableResult", PyExc_RuntimeError);
+
+  m.def("read_run_log", [](const std::string& path) { return RunLogDict(w::ReadRunLog(path)); }, py::arg("path"),
+        "A DESIGN.md §4 run log: its metadata and its columns as numpy arrays (dict 'columns').");
+  m.def("trajectory", &Trajectory, py::arg("trajectory"), py::arg("params") = py::none(),
+        py::arg("calibration") = py::none(), py::arg("period_s") = 0.0, py::arg("mu") = 0.6,
+        py::arg("stretch") = false, py::arg("fraction") = 0.9,
+        "A preset, spec or table: peaks, feasibility for a parameter file, the §6.3 stretch and the desired table "
+        "(the JSON of `wmrid trajectory`, plus 'feasible' and 'table_csv').");
+  m.def("score", &Score, py::arg("log"), py::arg("trajectory") = py::none(), py::arg("params") = py::none(),
+        "Tracking indices of a run log by dead reckoning (the JSON of `wmrid score`).");
+  m.def("run", &Run, py::arg("plant"), py::arg("controller"), py::arg("controller_params"), py::arg("trajectory"),
+        py::arg("seed") = 1, py::arg("calibration") = py::none(), py::arg("settle_s") = 10.0,
+        py::arg("kp") = w::kThesisGains.kp, py::arg("kd") = w::kThesisGains.kd, py::arg("force") = false,
+        "One closed-loop run (the JSON of `wmrid run`, plus the run log as 'log' and the 'warnings').");
+  m.def("simulate", &Simulate, py::arg("params"), py::arg("commands"), py::arg("seed") = 1,
+        py::arg("calibration") = py::none(), py::arg("settle_s") = 0.0, py::arg("no_load") = false,
+        py::arg("initial_swing_rad") = 0.0,
+        "The plant under a DAC command table, open loop (the JSON of `wmrid simulate`, plus the run log as 'log').");
+  m.def("compare", &CompareParams, py::arg("plant"), py::arg("before"), py::arg("after"),
+        py::arg("trajectories") = std::vector<std::string>{"SL_1", "SL_2", "LC_1", "LC_2"},
+        py::arg("controllers") = std::vector<std::string>{"PD", "FF", "CT"}, py::arg("seed") = 1,
+        py::arg("calibration") = py::none(), py::arg("plant_is_model") = false,
+        "Before / after / oracle tracking (the JSON of `wmrid compare`, plus the tables as 'text').");
+}
