@@ -261,5 +261,77 @@ TEST(Plant, ConservesEnergyWithoutFrictionDampingOrDrive) {
   EXPECT_GT(std::abs(plant.state().swing_rad - 0.3) + std::abs(plant.state().u7_radps - 0.5), 1e-3);
 }
 
+
+// The Appendix B quadratics turn back towards zero beyond their vertex (forward c2 < 0, reverse
+// c2 > 0); extrapolated, friction would fall with speed and then drive the wheel. They are held at
+// the vertex instead, continuously and with a continuous slope, and untouched below it.
+TEST(Dynamics, NoLoadCurrentIsHeldBeyondTheVertex) {
+  const RobotParams<double> p = TestRobot();
+  const auto& f = p.left.noload_forward_A;
+  const auto& b = p.left.noload_reverse_A;
+  const double r = p.geometry.wheel_radius_m;
+  const double wf = -f[1] / (2 * f[2]), wb = -b[1] / (2 * b[2]);
+  ASSERT_GT(wf, 0);
+  ASSERT_LT(wb, 0);
+  const auto quad = [](const std::array<double, 3>& c, double w) { return c[0] + c[1] * w + c[2] * w * w; };
+  for (double w : {0.5, 5.0, 0.999 * wf}) EXPECT_EQ(detail::NoLoadCurve(f, w, +1), quad(f, w)) << w;
+  for (double w : {-0.5, -5.0, 0.999 * wb}) EXPECT_EQ(detail::NoLoadCurve(b, w, -1), quad(b, w)) << w;
+  for (double w : {1.001 * wf, 2 * wf, 10 * wf, 1e6}) EXPECT_DOUBLE_EQ(detail::NoLoadCurve(f, w, +1), quad(f, wf)) << w;
+  for (double w : {1.001 * wb, 2 * wb, 10 * wb, -1e6}) EXPECT_DOUBLE_EQ(detail::NoLoadCurve(b, w, -1), quad(b, wb)) << w;
+  // The blended current keeps the sign of the speed at any speed.
+  for (double w : {1.0, 30.0, 300.0, 3e4}) {
+    EXPECT_GT(detail::NoLoadCurrent(p.left, w, r), 0.5) << w;
+    EXPECT_LT(detail::NoLoadCurrent(p.left, -w, r), -0.5) << w;
+  }
+  // Slope in w and in the coefficients continuous at the vertex (C1 for Ceres).
+  using J = ceres::Jet<double, 4>;
+  for (double side : {-1e-7, 1e-7}) {
+    const std::array<J, 3> c = {J(f[0], 0), J(f[1], 1), J(f[2], 2)};
+    const J v = detail::NoLoadCurve(c, J(wf + side, 3), +1);
+    EXPECT_NEAR(v.v[0], 1.0, 1e-9);
+    EXPECT_NEAR(v.v[1], wf, 1e-5);
+    EXPECT_NEAR(v.v[2], wf * wf, 1e-3);
+    EXPECT_NEAR(v.v[3], 0.0, 1e-6);
+  }
+}
+
+// 10 V held on both drives (12.7 A, more than the continuous limit, an ordinary user mistake):
+// with the curves extrapolated the speed ran off to infinity in finite time (about 70 s on the
+// shipped truth plant) and the RK45 step-size control shrank its steps after it, so 120 s took
+// minutes. Held at the vertex, the vehicle reaches the speed where the tire friction balances
+// the drive and stays there; 600 s take a bounded number of derivative evaluations.
+TEST(Plant, HeldFullVoltageReachesATerminalSpeed) {
+  RobotConfig cfg;
+  cfg.physical = TestRobot(false);
+  const RobotParams<double>& p = cfg.physical;
+  Plant plant(cfg, 1);
+  PlantState s0;
+  plant.Reset(s0);
+  const int periods = static_cast<int>(600.0 / cfg.control.period_s);
+  double peak_u1 = 0;
+  for (int k = 0; k < periods; ++k) {
+    plant.Step(10.0, 10.0);
+    const PlantState& s = plant.state();
+    ASSERT_TRUE(std::isfinite(s.u1_mps) && std::isfinite(s.u6_radps) && std::isfinite(s.x_m)) << "period " << k;
+    peak_u1 = std::max(peak_u1, s.u1_mps);
+  }
+  // The forward speed where the model's own acceleration vanishes under the held currents,
+  // driving straight (bisection on ForwardDynamics).
+  const DriveInput<double> in{AmplifierCurrent(p.left, QuantizeDac(10.0, cfg.sensors.dac_bits, cfg.sensors.dac_range_V)),
+                              AmplifierCurrent(p.right, QuantizeDac(10.0, cfg.sensors.dac_bits, cfg.sensors.dac_range_V))};
+  double lo = 0.1, hi = 1000;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    const double du1 = ForwardDynamics(p, Motion<double>{0.0, Vec3<double>(mid, 0, 0)}, in)[0];
+    (du1 > 0 ? lo : hi) = mid;
+  }
+  const double terminal = 0.5 * (lo + hi);
+  EXPECT_LT(terminal, 100.0);
+  EXPECT_LT(peak_u1, 1.05 * terminal);
+  EXPECT_NEAR(plant.state().u1_mps, terminal, 0.05 * terminal);
+  const double per_period = static_cast<double>(plant.derivative_evaluations()) / periods;
+  EXPECT_LT(per_period, 60.0) << plant.derivative_evaluations() << " evaluations in " << periods << " periods";
+}
+
 }  // namespace
 }  // namespace wmrid

@@ -82,6 +82,22 @@ T LoadMass(const RobotParams<T>& p) {
   return p.load.present ? p.load.mass_kg : T(0);
 }
 
+// One Appendix B quadratic c0 + c1 w + c2 w^2, held at its vertex where it would turn back
+// towards zero as the speed grows away from rest in its direction (dir = +1 forward, -1 reverse):
+// a curve fitted over the bench's speed range is not extrapolated into a friction that falls
+// with speed and then drives the wheel. The shipped curves have c2 < 0 forward (vertex near
+// 18 rad/s, 2.7 m/s) and c2 > 0 reverse; extrapolated, 10 V held on both drives ran the speed
+// off to infinity in finite time. The held value and its derivatives in w and in the
+// coefficients are continuous at the vertex, so the curve stays C1 for Ceres.
+template <typename T>
+T NoLoadCurve(const std::array<T, 3>& c, const T& w_radps, int dir) {
+  if (dir * Value(c[2]) < 0) {
+    const T w_vertex = -c[1] / (T(2) * c[2]);
+    if (dir * (Value(w_radps) - Value(w_vertex)) > 0) return c[0] + c[1] * w_vertex + c[2] * w_vertex * w_vertex;
+  }
+  return c[0] + c[1] * w_radps + c[2] * w_radps * w_radps;
+}
+
 // No-load current of one drive (App. B): forward curve for w > 0, reverse for w < 0, blended
 // smoothly across w = 0 over the wheel-rate equivalent of kSmoothSpeed_mps.
 template <typename T>
@@ -89,10 +105,8 @@ T NoLoadCurrent(const DriveParams<T>& d, const T& w_radps, const T& r_m) {
   const double eps = kSmoothSpeed_mps / Value(r_m);
   const T s = SmoothSign(w_radps, eps);
   const T wf = T(0.5) * (T(1) + s);
-  const auto& f = d.noload_forward_A;
-  const auto& b = d.noload_reverse_A;
-  const T fwd = f[0] + f[1] * w_radps + f[2] * w_radps * w_radps;
-  const T rev = b[0] + b[1] * w_radps + b[2] * w_radps * w_radps;
+  const T fwd = NoLoadCurve(d.noload_forward_A, w_radps, +1);
+  const T rev = NoLoadCurve(d.noload_reverse_A, w_radps, -1);
   return wf * fwd + (T(1) - wf) * rev;
 }
 

@@ -74,6 +74,9 @@ class Plant {
   const PlantState& state() const { return s_; }
   double time() const { return t_; }
   const RobotConfig& config() const { return cfg_; }
+  // Right-hand-side evaluations of the adaptive integrator since construction: the work the
+  // step-size control did (tests bound it instead of timing the plant).
+  std::uint64_t derivative_evaluations() const { return evaluations_; }
 
   PlantMeasurement Measure() const {
     PlantMeasurement m;
@@ -117,7 +120,10 @@ class Plant {
     if (opt_.stiction && s_.stuck && !StaysStuck(in)) s_.stuck = false;
     OdeState x = Pack(s_);
     const bool stuck = opt_.stiction && s_.stuck;
-    auto rhs = [&](const OdeState& y, OdeState& dy, double) { Derivative(y, in, stuck, dy); };
+    auto rhs = [&](const OdeState& y, OdeState& dy, double) {
+      ++evaluations_;
+      Derivative(y, in, stuck, dy);
+    };
     namespace ode = boost::numeric::odeint;
     auto stepper = ode::make_controlled<ode::runge_kutta_dopri5<OdeState>>(opt_.abs_tol, opt_.rel_tol);
     ode::integrate_adaptive(stepper, rhs, x, t_, t_ + duration_s, duration_s / 4);
@@ -206,6 +212,7 @@ class Plant {
   double t_ = 0;
   double dist_l_ = 0, dist_r_ = 0;
   double wheel_cpr_ = 0, swing_cpr_ = 0;
+  std::uint64_t evaluations_ = 0;
 };
 
 }  // namespace wmrid
