@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "option_checks.hpp"
 #include "wmrid/calibration/amplifier.hpp"
 #include "wmrid/calibration/bench_generator.hpp"
 #include "wmrid/calibration/calibration_output.hpp"
@@ -72,8 +73,15 @@ cal::FitOptions MakeFitOptions(const CommonOptions& o) {
   return f;
 }
 
+std::vector<NamedPath> DataInputs(const std::vector<std::string>& files, const char* option) {
+  std::vector<NamedPath> in;
+  for (const auto& f : files) in.push_back({option, f});
+  return in;
+}
+
 // Checks the destinations before any work, so a bad path is exit 2 with nothing written.
-void CheckOutputs(const CommonOptions& o) {
+void CheckOutputs(const CommonOptions& o, const std::vector<NamedPath>& inputs) {
+  if (!o.out.empty()) CheckOutputsAreNotInputs(inputs, {{"--out", o.out}});
   if (!o.out.empty()) {
     const fs::path p(o.out);
     const std::string ext = p.extension().string();
@@ -340,10 +348,16 @@ void ReportNoload(const std::vector<NoloadJob>& jobs, Report* r) {
   }
 }
 
-void Finish(const CommonOptions& o, Report& r) {
+void Finish(const CommonOptions& o, const std::vector<NamedPath>& inputs, Report& r) {
   for (const auto& w : r.warnings) Progress("wmrid: warning: " + w);
   // Render every figure first: a failure there must not leave a calibration file behind either.
   std::vector<std::pair<std::string, plot::Figure>> figures = std::move(r.plots);
+  if (!o.plot_dir.empty()) {
+    std::vector<NamedPath> outputs;
+    if (!o.out.empty()) outputs.push_back({"--out", o.out});
+    for (const auto& f : figures) outputs.push_back({"--plot-dir", (fs::path(o.plot_dir) / f.first).string()});
+    CheckOutputsAreNotInputs(inputs, outputs);
+  }
   Json outputs = Json::Object();
   if (!o.plot_dir.empty()) {
     std::error_code ec;
@@ -395,10 +409,11 @@ void AddCalibrateCommand(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   amp->add_option("--confidence", ao->confidence, "of the hysteresis interval")->check(CLI::Range(0.5, 0.9999));
   amp->callback([co_amp, ao] {
-    CheckOutputs(*co_amp);
+    const auto inputs = DataInputs(co_amp->data, "--data");
+    CheckOutputs(*co_amp, inputs);
     Report r;
     ReportAmp(RunAmp(co_amp->data, *co_amp, *ao), &r);
-    Finish(*co_amp, r);
+    Finish(*co_amp, inputs, r);
   });
 
   auto co_nl = std::make_shared<CommonOptions>();
@@ -410,35 +425,71 @@ void AddCalibrateCommand(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   nl->add_option("--gear-ratio", no->gear_ratio, "gear ratio (default: file metadata)")->check(CLI::PositiveNumber);
   nl->callback([co_nl, no] {
-    CheckOutputs(*co_nl);
+    const auto inputs = DataInputs(co_nl->data, "--data");
+    CheckOutputs(*co_nl, inputs);
     Report r;
     ReportNoload(RunNoload(co_nl->data, *co_nl, *no), &r);
-    Finish(*co_nl, r);
+    Finish(*co_nl, inputs, r);
   });
 
   auto co_all = std::make_shared<CommonOptions>();
   auto dir = std::make_shared<std::string>();
+  auto allow_missing = std::make_shared<bool>(false);
   CLI::App* all = cal_cmd->add_subcommand("all", "every AMP_*.csv and Set_*.csv of a folder, one calibration file");
   all->add_option("--dir", *dir, "folder of the bench data")->required()->check(CLI::ExistingDirectory);
   AddCommon(all, co_all.get(), false);
-  all->callback([co_all, dir] {
-    CheckOutputs(*co_all);
-    std::vector<std::string> amps, sets;
+  all->add_flag("--allow-missing", *allow_missing,
+                "write the calibration even if a drive lacks its amplifier line or a no-load curve (the "
+                "parameters' own values stay for it)");
+  all->callback([co_all, dir, allow_missing] {
+    std::vector<std::string> amps, sets, unused;
     for (const auto& e : fs::directory_iterator(*dir)) {
       const std::string n = e.path().filename().string();
-      if (!e.is_regular_file() || e.path().extension() != ".csv") continue;
-      if (n.rfind("AMP_", 0) == 0) amps.push_back(e.path().string());
-      else if (n.rfind("Set_", 0) == 0) sets.push_back(e.path().string());
+      const bool csv = e.is_regular_file() && e.path().extension() == ".csv";
+      if (csv && n.rfind("AMP_", 0) == 0) amps.push_back(e.path().string());
+      else if (csv && n.rfind("Set_", 0) == 0) sets.push_back(e.path().string());
+      else unused.push_back(e.path().string());
     }
     std::sort(amps.begin(), amps.end());
     std::sort(sets.begin(), sets.end());
+    std::sort(unused.begin(), unused.end());
     if (amps.empty() && sets.empty()) throw BadArgument("--dir " + *dir + ": no AMP_*.csv or Set_*.csv files");
+    auto inputs = DataInputs(amps, "--dir");
+    for (const auto& s : DataInputs(sets, "--dir")) inputs.push_back(s);
+    CheckOutputs(*co_all, inputs);
     Report r;
     const auto aj = RunAmp(amps, *co_all, AmpOptions{});
     const auto nj = RunNoload(sets, *co_all, NoloadOptions{});
+    // Every drive of the robot needs its amplifier line and both no-load curves; a missing one
+    // would silently keep the parameters' nominal curve.
+    std::vector<std::string> missing;
+    for (cal::Side side : {cal::Side::kLeft, cal::Side::kRight}) {
+      const std::string p = std::string("drive.") + cal::SideName(side) + ".";
+      if (std::none_of(aj.begin(), aj.end(), [&](const AmpJob& j) { return j.side == side; })) {
+        missing.push_back(p + "amplifier (no AMP_*.csv for it)");
+      }
+      const auto set = std::find_if(nj.begin(), nj.end(), [&](const NoloadJob& j) { return j.side == side; });
+      if (set == nj.end() || !set->fit.forward) missing.push_back(p + "noload_current_A.forward");
+      if (set == nj.end() || !set->fit.reverse) missing.push_back(p + "noload_current_A.reverse");
+    }
+    std::string missing_text;
+    for (const auto& m : missing) missing_text += "\n  " + m;
+    if (!missing.empty() && !*allow_missing) {
+      throw BadArgument("--dir " + *dir + ": no calibration data for:" + missing_text +
+                        "\n(pass --allow-missing to write the calibration without them)");
+    }
+    if (!unused.empty()) {
+      std::string list;
+      for (const auto& u : unused) list += "\n  " + u;
+      Progress("calibrate all: not used (it reads AMP_*.csv and Set_*.csv only):" + list);
+    }
+    if (!missing.empty()) r.warnings.push_back("no calibration data for (--allow-missing):" + missing_text);
+    r.json["not_used"] = Json::Array(unused);
+    Json miss = Json::Array(missing);
+    r.json["missing"] = miss;
     ReportAmp(aj, &r);
     ReportNoload(nj, &r);
-    Finish(*co_all, r);
+    Finish(*co_all, inputs, r);
   });
 
   auto truth = std::make_shared<std::string>();
@@ -452,10 +503,13 @@ void AddCalibrateCommand(CLI::App& app) {
   gen->add_option("--out-dir", *out_dir, "folder to write the CSV files into (must exist)")
       ->required()
       ->check(CLI::ExistingDirectory);
-  gen->add_option("--seed", *seed, "seed of the noise and of the outliers")->required();
+  AddSeedOption(gen, "--seed", seed.get(), "seed of the noise and of the outliers")->required();
   gen->callback([truth, out_dir, seed] {
     const RobotConfig t = ReadParams(*truth);
     const auto files = cal::GenerateBench(t, *seed);
+    std::vector<NamedPath> outputs;
+    for (const auto& f : files) outputs.push_back({"--out-dir", (fs::path(*out_dir) / f.name).string()});
+    CheckOutputsAreNotInputs({{"--truth", *truth}}, outputs);
     for (const auto& f : files) WriteFileAtomic((fs::path(*out_dir) / f.name).string(), f.content);
     for (const auto& f : files) Progress("wrote " + (fs::path(*out_dir) / f.name).string());
   });

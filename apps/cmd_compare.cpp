@@ -6,12 +6,16 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "option_checks.hpp"
 #include "compare_output.hpp"
 #include "wmrid/control/compare.hpp"
+#include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/datasets/params_io.hpp"
 
 namespace wmrid::app {
 namespace {
+
+namespace fs = std::filesystem;
 
 struct CompareArgs {
   std::string plant, before, after, calibration, out;
@@ -22,13 +26,13 @@ struct CompareArgs {
   bool json = false;
 };
 
-std::vector<std::string> SplitList(const std::string& s) {
+std::vector<std::string> SplitList(const std::string& s, const char* option) {
   std::vector<std::string> out;
   std::stringstream ss(s);
   std::string item;
   while (std::getline(ss, item, ','))
     if (!item.empty()) out.push_back(item);
-  if (out.empty()) throw BadArgument("empty list: '" + s + "'");
+  if (out.empty()) throw BadArgument(std::string(option) + " '" + s + "': an empty list (give comma-separated names)");
   return out;
 }
 
@@ -40,10 +44,18 @@ void RunCompare(const CompareArgs& a) {
     ApplyParamOverlay(a.calibration, before);
     ApplyParamOverlay(a.calibration, after);
   }
-  if (!a.out.empty()) PrepareOutputFolder(a.out);
   CompareOptions o;
-  o.trajectories = SplitList(a.trajectories);
-  o.controllers = SplitList(a.controllers);
+  o.trajectories = SplitList(a.trajectories, "--trajectories");
+  o.controllers = SplitList(a.controllers, "--controllers");
+  if (!a.out.empty()) {
+    std::vector<NamedPath> inputs = {
+        {"--plant", a.plant}, {"--before", a.before}, {"--after", a.after}, {"--calibration", a.calibration}};
+    for (const auto& t : o.trajectories) inputs.push_back({"--trajectories", t});
+    const fs::path out(a.out);
+    CheckOutputsAreNotInputs(inputs, {{"--out", (out / "compare.txt").string()}, {"--out", (out / "compare.json").string()}},
+                             {{"--out", (out / "ff_tables").string()}, {"--out", (out / "plots").string()}});
+    PrepareOutputFolder(a.out);
+  }
   o.seed = a.seed;
   Progress("compare: " + std::to_string(o.trajectories.size() * o.controllers.size() * 3) + " closed-loop runs on " +
            a.plant + (a.plant_is_model ? " (an identified model used as the plant: differences are predictions)" : ""));
@@ -73,7 +85,8 @@ void AddCompareCommand(CLI::App& app) {
   sub->add_option("--controllers", args->controllers, "comma-separated: PD, CPD, FF, CT, JCT, FFOL (FF table open loop)")
       ->capture_default_str();
   sub->add_option("--out", args->out, "folder for the tables, JSON, FF tables and plots");
-  sub->add_option("--seed", args->seed, "base seed of the plant's disturbance and noise")->capture_default_str();
+  AddSeedOption(sub, "--seed", &args->seed, "base seed of the plant's disturbance and noise")
+      ->default_str(std::to_string(args->seed));
   sub->add_flag("--plant-is-model", args->plant_is_model,
                 "the plant is an identified model, not the robot: the before/after difference is a prediction");
   sub->add_flag("--json", args->json, "print the results as JSON on stdout");

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "option_checks.hpp"
 #include "wmrid/control/controllers.hpp"
 #include "wmrid/control/feasibility.hpp"
 #include "wmrid/control/scores.hpp"
@@ -91,6 +92,16 @@ void RequireValid(const RobotConfig& c, const std::string& path) {
 
 void RunRun(const RunArgs& a, const std::string& command_line) {
   const ControllerKind kind = ParseControllerKind(a.controller);
+  std::vector<NamedPath> outputs = {{"--log", a.log}};
+  if (kind == ControllerKind::kFF) {
+    outputs.push_back({a.ff_table.empty() ? "the feed-forward table" : "--ff-table",
+                       a.ff_table.empty() ? FfTablePath(a.log) : a.ff_table});
+  }
+  CheckOutputsAreNotInputs({{"--plant", a.plant},
+                            {"--controller-params", a.controller_params},
+                            {"--calibration", a.calibration},
+                            {"--trajectory", a.trajectory}},
+                           outputs);
   RobotConfig plant = ReadParams(a.plant);
   RobotConfig est = ReadParams(a.controller_params);
   if (!a.calibration.empty()) ApplyParamOverlay(a.calibration, est);
@@ -102,8 +113,18 @@ void RunRun(const RunArgs& a, const std::string& command_line) {
   if (std::abs(plant.control.period_s - est.control.period_s) > 1e-12 * plant.control.period_s) {
     throw BadArgument("control.period_s differs between " + a.plant + " and " + a.controller_params);
   }
-  if (!(a.settle_s >= 0) || !std::isfinite(a.settle_s)) throw BadArgument("--settle must be >= 0");
-  if (!std::isfinite(a.kp) || !std::isfinite(a.kd)) throw BadArgument("--kp and --kd must be finite");
+  if (!(a.settle_s >= 0) || !std::isfinite(a.settle_s)) {
+    throw BadArgument("--settle " + ShowValue(a.settle_s) + ": must be a finite number of seconds >= 0");
+  }
+  if (!(a.kp > 0) || !std::isfinite(a.kp)) throw BadArgument("--kp " + ShowValue(a.kp) + ": must be a finite gain > 0");
+  if (!(a.kd >= 0) || !std::isfinite(a.kd)) throw BadArgument("--kd " + ShowValue(a.kd) + ": must be a finite gain >= 0");
+  if (!(a.mu > 0) || !std::isfinite(a.mu)) throw BadArgument("--mu " + ShowValue(a.mu) + ": must be a finite coefficient > 0");
+  try {
+    RunSamples(ref.duration_s(), plant.control.period_s, a.settle_s);
+  } catch (const std::invalid_argument& e) {
+    throw BadArgument(std::string("--trajectory ") + a.trajectory + " with --settle " + ShowValue(a.settle_s) +
+                      ": " + e.what());
+  }
 
   // What the controller's own model says about the trajectory (§4.3, §6.2): refuse an
   // infeasible one unless asked to run it anyway.
@@ -221,6 +242,21 @@ struct TuneArgs {
 };
 
 void RunTune(const TuneArgs& a) {
+  if (a.opt.scan_points < 3 || a.opt.scan_points > kMaxScanPoints) {
+    throw BadArgument("--points " + std::to_string(a.opt.scan_points) + ": must be between 3 and " +
+                      std::to_string(kMaxScanPoints) + " (each point is one or two closed-loop runs)");
+  }
+  if (!(a.opt.kp_min > 0) || !std::isfinite(a.opt.kp_min)) throw BadArgument("--kp-min: must be a positive number");
+  if (!(a.opt.kp_max > a.opt.kp_min) || !std::isfinite(a.opt.kp_max)) {
+    throw BadArgument("--kp-max " + ShowValue(a.opt.kp_max) + ": must be larger than --kp-min " +
+                      ShowValue(a.opt.kp_min));
+  }
+  if (!(a.opt.kd_over_kp > 0) || !std::isfinite(a.opt.kd_over_kp)) {
+    throw BadArgument("--ratio " + ShowValue(a.opt.kd_over_kp) + ": Kd / Kp must be a positive number");
+  }
+  if (!(a.opt.inertia_check_scale > 0) || !std::isfinite(a.opt.inertia_check_scale)) {
+    throw BadArgument("--inertia-check: must be a positive number");
+  }
   RobotConfig cfg = ReadParams(a.params);
   const Reference ref = LoadReference(a.trajectory);
   ApplyLoad(ref.load(), &cfg);
@@ -269,7 +305,7 @@ void AddRunCommand(CLI::App& app) {
   sub->add_option("--trajectory", a->trajectory, "preset name (SL_1, SL_2, LC_1, LC_2, SLC_1, MLC_1, HLC_1, HSLC), desired-trajectory CSV, or YAML/JSON spec")->required();
   sub->add_option("--log", a->log, "run log to write")->required();
   sub->add_option("--ff-table", a->ff_table, "where FF writes its feed-forward table (default: <log>_ff_table.csv)");
-  sub->add_option("--seed", a->seed, "seed of the floor disturbance and sensor noise");
+  AddSeedOption(sub, "--seed", &a->seed, "seed of the floor disturbance and sensor noise");
   sub->add_option("--settle", a->settle_s, "seconds the loop runs on after the trajectory (default 10, §7.3.1)");
   sub->add_option("--mu", a->mu, "tire-floor friction coefficient for the slip check (default 0.6)");
   sub->add_option("--kp", a->kp, "override Kp (default: the tuned one; N m/rad, or 1/s^2 for CT/JCT)");

@@ -1,5 +1,7 @@
 // wmrid score: tracking indices of a run log, from the log alone (dead reckoning, thesis §8.3).
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "common.hpp"
 #include "wmrid/control/scores.hpp"
@@ -32,7 +34,23 @@ void RunScore(const ScoreArgs& a) {
   else if (!log.has_desired()) {
     throw BadArgument(a.log + ": no desired trajectory columns (s_d_m, psi_d_rad, u1_d_mps, u6_d_radps); pass --trajectory NAME");
   }
-  // An explicit trajectory wins over the log's own columns.
+  // An explicit trajectory wins over the log's own columns; one that contradicts the log's
+  // metadata is probably the wrong one.
+  std::vector<std::string> warnings;
+  if (ref) {
+    if (!log.trajectory.empty() && log.trajectory != ref->name()) {
+      warnings.push_back("--trajectory " + a.trajectory + " is '" + ref->name() + "' but " + a.log +
+                         " was run on '" + log.trajectory + "' (metadata 'trajectory')");
+    }
+    const double logged_s = log.t_s.empty() ? 0.0 : log.t_s.back();
+    if (logged_s + log.control_period_s < ref->duration_s()) {
+      std::ostringstream os;
+      os << "--trajectory " << a.trajectory << " lasts " << ref->duration_s() << " s but " << a.log << " ends at "
+         << logged_s << " s: the indices cover only part of it";
+      warnings.push_back(os.str());
+    }
+  }
+  for (const auto& w : warnings) Progress("wmrid: warning: " + w);
   RunLog scored = log;
   if (ref) {
     scored.s_d_m.clear();
@@ -48,6 +66,7 @@ void RunScore(const ScoreArgs& a) {
     j["controller"] = log.controller;
     j["samples"] = log.size();
     j["indices"] = IndicesJson(idx);
+    j["warnings"] = Json::Array(warnings);
     PrintJson(j);
   } else {
     std::ostringstream title;

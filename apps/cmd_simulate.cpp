@@ -3,7 +3,10 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "option_checks.hpp"
+#include "wmrid/control/reference.hpp"
 #include "wmrid/control/runner.hpp"
+#include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/datasets/csv.hpp"
 #include "wmrid/datasets/error.hpp"
 #include "wmrid/datasets/params_io.hpp"
@@ -22,6 +25,8 @@ struct SimulateArgs {
 };
 
 void RunSimulate(const SimulateArgs& a, const std::string& command_line) {
+  CheckOutputsAreNotInputs({{"--params", a.params}, {"--calibration", a.calibration}, {"--commands", a.commands}},
+                           {{"--log", a.log}});
   RobotConfig cfg = ReadParams(a.params);
   if (!a.calibration.empty()) ApplyParamOverlay(a.calibration, cfg);
   if (a.no_load) cfg.physical.load.present = false;
@@ -36,10 +41,38 @@ void RunSimulate(const SimulateArgs& a, const std::string& command_line) {
       throw InputError(a.commands, table.row_line[i], 1, "t_s", os.str());
     }
   }
+  if (!(a.settle_s >= 0) || !std::isfinite(a.settle_s)) {
+    throw BadArgument("--settle " + ShowValue(a.settle_s) + ": must be a finite number of seconds >= 0");
+  }
+  const double samples = static_cast<double>(t.size()) + std::round(a.settle_s / T);
+  if (!(samples <= kMaxRunSamples)) {
+    std::ostringstream os;
+    os << "--settle " << a.settle_s << ": the run would have " << samples << " samples at the period of " << T
+       << " s (about " << samples * 1e3 / 1e9 << " GB), more than the limit of " << kMaxRunSamples;
+    throw BadArgument(os.str());
+  }
+  // The DAC writes its end code for anything beyond its range: say so instead of simulating a
+  // different command silently.
+  for (const char* col : {"dac_left_V", "dac_right_V"}) {
+    const auto& v = table.Column(col);
+    std::size_t outside = 0, worst = 0;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (std::abs(v[i]) > cfg.sensors.dac_range_V) {
+        if (outside++ == 0 || std::abs(v[i]) > std::abs(v[worst])) worst = i;
+      }
+    }
+    if (outside > 0) {
+      std::ostringstream os;
+      os << "wmrid: warning: " << a.commands << ": " << outside << " of " << v.size() << " values of " << col
+         << " are outside the DAC range of +-" << cfg.sensors.dac_range_V << " V (the largest, " << v[worst]
+         << " V, at line " << table.row_line[worst] << "): the DAC writes its end code, so those samples are clamped";
+      Progress(os.str());
+    }
+  }
   ReplayController ctrl(table.Column("dac_left_V"), table.Column("dac_right_V"));
   RunOptions o;
   o.seed = a.seed;
-  o.samples = static_cast<int>(t.size()) + static_cast<int>(std::lround(a.settle_s / T));
+  o.samples = static_cast<int>(samples);
   o.trajectory = "open-loop:" + a.commands;
   o.synthetic_note = "simulated: " + command_line;
   if (a.initial_swing_rad != 0) {
@@ -83,7 +116,7 @@ void AddSimulateCommand(CLI::App& app) {
   sub->add_option("--calibration", args->calibration, "calibration file applied on top of --params");
   sub->add_option("--commands", args->commands, "CSV with t_s, dac_left_V, dac_right_V at the control period")->required();
   sub->add_option("--log", args->log, "run log to write")->required();
-  sub->add_option("--seed", args->seed, "seed of the floor disturbance and sensor noise");
+  AddSeedOption(sub, "--seed", &args->seed, "seed of the floor disturbance and sensor noise");
   sub->add_option("--settle", args->settle_s, "seconds to keep simulating with 0 V after the table");
   sub->add_flag("--no-load", args->no_load, "simulate without the suspended load");
   sub->add_option("--initial-swing", args->initial_swing_rad, "swing angle the load is released from [rad]")

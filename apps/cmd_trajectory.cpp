@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "option_checks.hpp"
 #include "wmrid/control/feasibility.hpp"
 #include "wmrid/control/reference.hpp"
 #include "wmrid/datasets/atomic_file.hpp"
@@ -18,9 +19,13 @@ Json FeasibilityJson(const FeasibilityReport& f);  // cmd_run.cpp
 
 namespace {
 
+// The longest table `--out` writes: 10,000,000 rows (about 3 GB of text).
+constexpr double kMaxTableRows = 1e7;
+
 struct TrajArgs {
   std::string trajectory, params, calibration, out;
-  double period_s = 0;  // 0: the parameter file's, else 0.1 s
+  double period_s = 0;  // without --period: the parameter file's, else 0.1 s
+  bool period_given = false;
   double mu = FeasibilityOptions{}.friction_coefficient;
   double fraction = 0.9;
   bool stretch = false;
@@ -80,6 +85,10 @@ std::string TableText(const Reference& ref, const RobotConfig* cfg, double T, co
 }
 
 void RunTrajectory(const TrajArgs& a, const std::string& command) {
+  if (!a.out.empty()) {
+    CheckOutputsAreNotInputs({{"trajectory", a.trajectory}, {"--params", a.params}, {"--calibration", a.calibration}},
+                             {{"--out", a.out}});
+  }
   Reference ref = LoadReference(a.trajectory);
   std::unique_ptr<RobotConfig> cfg;
   if (!a.params.empty()) {
@@ -92,8 +101,21 @@ void RunTrajectory(const TrajArgs& a, const std::string& command) {
     throw BadArgument("--stretch needs --params (the inverse dynamics gives the currents)");
   }
   if (!(a.fraction > 0 && a.fraction <= 1)) throw BadArgument("--fraction must be in (0, 1]");
-  if (a.period_s < 0) throw BadArgument("--period must be > 0");
-  const double T = a.period_s > 0 ? a.period_s : cfg ? cfg->control.period_s : 0.1;
+  if (a.period_given && (!(a.period_s > 0) || !std::isfinite(a.period_s))) {
+    throw BadArgument("--period " + ShowValue(a.period_s) + ": must be a finite number of seconds > 0");
+  }
+  const double T = a.period_given ? a.period_s : cfg ? cfg->control.period_s : 0.1;
+  if (!a.out.empty()) {
+    const double rows = std::ceil(ref.duration_s() / T - 1e-9) + 1;
+    if (!(rows <= kMaxTableRows)) {
+      std::ostringstream os;
+      os << "--out " << a.out << ": trajectory " << a.trajectory << " of " << ref.duration_s() << " s at a period of " << T
+         << " s would be " << rows
+         << " rows (about " << rows * 300 / 1e9 << " GB of text), more than the limit of " << kMaxTableRows
+         << " rows (check --period and the trajectory's duration)";
+      throw BadArgument(os.str());
+    }
+  }
 
   Json j = Json::Object();
   std::ostringstream os;
@@ -127,7 +149,11 @@ void RunTrajectory(const TrajArgs& a, const std::string& command) {
     FeasibilityOptions fo;
     fo.friction_coefficient = a.mu;
     fo.dac_range_V = cfg->sensors.dac_range_V;
-    feas = CheckFeasibility(cfg->physical, ref, fo);
+    try {
+      feas = CheckFeasibility(cfg->physical, ref, fo);
+    } catch (const std::invalid_argument& e) {
+      throw BadArgument(a.trajectory + ": " + e.what());
+    }
     j["feasibility"] = FeasibilityJson(feas);
     os << "  feasibility for " << a.params << " (mu " << a.mu << "):\n    peak feed-forward current: left "
        << feas.peak_current_A[0] << " A at " << feas.peak_current_t_s[0] << " s, right " << feas.peak_current_A[1]
@@ -162,7 +188,9 @@ void AddTrajectoryCommand(CLI::App& app) {
   sub->add_option("--params", a->params, "parameter file: feasibility from its inverse dynamics, joint table from its geometry");
   sub->add_option("--calibration", a->calibration, "calibration file applied on top of --params");
   sub->add_option("--out", a->out, "write the desired trajectory table (CSV)");
-  sub->add_option("--period", a->period_s, "table period [s] (default: the parameter file's, else 0.1)");
+  sub->add_option_function<double>(
+      "--period", [a](const double& v) { a->period_s = v; a->period_given = true; },
+      "table period [s] (default: the parameter file's, else 0.1)");
   sub->add_option("--mu", a->mu, "tire-floor friction coefficient for the slip check (default 0.6)");
   sub->add_flag("--stretch", a->stretch, "stretch the duration until the peak feed-forward current is at most --fraction of the continuous limit (§6.3)");
   sub->add_option("--fraction", a->fraction, "fraction of the continuous current limit for --stretch (default 0.9)");

@@ -98,7 +98,11 @@ bool FitAmplifier(const AmplifierData& d, const AmplifierFitOptions& options, Am
   const std::vector<double>& V = d.dac_V;
   const std::vector<double>& I = d.current_A;
 
-  // Candidates for the clamp: per polarity, points within the tolerance of the extreme current.
+  // Candidates for the clamp: per polarity, points within the tolerance of the clamp level. A
+  // clamp is a current that stays put while the DAC voltage changes, so its level is the highest
+  // current reached (within the tolerance) at two or more distinct DAC voltages; a single misread
+  // point above it (an outlier of the line fit) does not move it. Without such a plateau the
+  // level is the extreme current.
   std::vector<int> pole(n, 0);  // +1 / -1 candidate on that side's clamp
   for (int s : {+1, -1}) {
     double ext = 0.0;
@@ -110,8 +114,23 @@ bool FitAmplifier(const AmplifierData& d, const AmplifierFitOptions& options, Am
       }
     }
     if (!any) continue;
+    std::vector<std::size_t> side;
     for (std::size_t i = 0; i < n; ++i) {
-      if (s * V[i] > 0 && s * I[i] >= ext - options.saturation_tolerance_A) pole[i] = s;
+      if (s * V[i] > 0) side.push_back(i);
+    }
+    std::sort(side.begin(), side.end(), [&](std::size_t a, std::size_t b) { return s * I[a] > s * I[b]; });
+    for (std::size_t a : side) {
+      bool plateau = false;
+      for (std::size_t b : side) {
+        if (V[b] != V[a] && std::fabs(I[b] - I[a]) <= options.saturation_tolerance_A) plateau = true;
+      }
+      if (plateau) {
+        ext = s * I[a];
+        break;
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      if (s * V[i] > 0 && std::fabs(s * I[i] - ext) <= options.saturation_tolerance_A) pole[i] = s;
     }
   }
   std::vector<std::size_t> rest;
@@ -152,6 +171,12 @@ bool FitAmplifier(const AmplifierData& d, const AmplifierFitOptions& options, Am
                          ") cannot determine the 2 coefficients of the line (all points saturated?)");
   }
   if (!FitSubset(V, I, kept, options.fit, &r.line, why)) return false;
+  if (!(r.line.fit.coef[1] > 0)) {
+    throw InputError(d.path, 0, 0, "current_A",
+                     "the fitted amplifier gain is " + FormatNumber(r.line.fit.coef[1]) +
+                         " A/V: the current must rise with the DAC voltage (gain_A_per_V > 0; current or DAC sign "
+                         "flipped?)");
+  }
 
   const auto mean = [](const std::vector<double>& v) {
     double m = 0;

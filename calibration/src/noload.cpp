@@ -22,6 +22,43 @@ double MetaNumber(const CsvTable& t, const std::string& key, double given) {
   return x;
 }
 
+// The optional `# direction:` (forward | reverse) must agree with the signs of the speeds, and
+// the no-load current, which only balances friction, has the sign of the speed: a file whose
+// speeds or currents mostly have the other sign was recorded or exported with a flipped sign, and
+// fitting it would put one direction's curve into the other's.
+void CheckDirection(const CsvTable& t, const NoloadData& d) {
+  if (const auto dir = t.Meta("direction")) {
+    if (*dir != "forward" && *dir != "reverse") {
+      throw InputError(t.path, t.MetaLine("direction"), 0, "direction", "must be forward or reverse, not '" + *dir + "'");
+    }
+    const int sign = *dir == "forward" ? +1 : -1;
+    std::size_t wrong = 0, first = 0;
+    for (std::size_t i = 0; i < d.wheel_speed_radps.size(); ++i) {
+      if (sign * d.wheel_speed_radps[i] < 0 && wrong++ == 0) first = i;
+    }
+    if (wrong > 0) {
+      throw InputError(t.path, t.MetaLine("direction"), 0, "direction",
+                       *dir + ", but " + std::to_string(wrong) + " of " + std::to_string(d.wheel_speed_radps.size()) +
+                           " wheel speeds are " + (sign > 0 ? "negative" : "positive") + " (the first at line " +
+                           std::to_string(d.line[first]) + "): the metadata contradicts the speeds");
+    }
+  }
+  std::size_t moving = 0, wrong = 0, first = 0;
+  for (std::size_t i = 0; i < d.current_A.size(); ++i) {
+    if (d.wheel_speed_radps[i] == 0) continue;
+    ++moving;
+    if ((d.current_A[i] > 0) != (d.wheel_speed_radps[i] > 0) && wrong++ == 0) first = i;
+  }
+  if (moving > 0 && 2 * wrong > moving) {
+    throw InputError(t.path, 0, 0, "current_A",
+                     std::to_string(wrong) + " of " + std::to_string(moving) +
+                         " no-load currents have the opposite sign of their wheel speed (the first at line " +
+                         std::to_string(d.line[first]) +
+                         "): the no-load current balances friction and has the sign of the speed (current or speed sign "
+                         "flipped?)");
+  }
+}
+
 }  // namespace
 
 NoloadData ReadNoloadData(const std::string& path, double armature_resistance_ohm, double gear_ratio) {
@@ -41,6 +78,7 @@ NoloadData ReadNoloadData(const std::string& path, double armature_resistance_oh
   if (t.Has("wheel_speed_err_radps")) d.wheel_speed_err_radps = t.Column("wheel_speed_err_radps");
   d.line = t.row_line;
   d.file.assign(d.line.size(), 0);
+  CheckDirection(t, d);
   return d;
 }
 
@@ -103,6 +141,13 @@ bool FitNoload(const NoloadData& d, const NoloadFitOptions& options, NoloadFit* 
                        std::string(dir > 0 ? "forward" : "reverse") + " points of " + d.motor_set + ": " +
                            std::to_string(idx.size()) + " points at " + std::to_string(distinct) +
                            " distinct speeds; the quadratic I0(w) needs at least 4 points at 3 speeds");
+    }
+    for (std::size_t i : idx) {
+      if (dir * d.current_A[i] <= 0) {
+        r.warnings.push_back(d.paths[d.file[i]] + ":" + std::to_string(d.line[i]) + ": key 'current_A': " +
+                             FormatNumber(d.current_A[i]) + " A at " + FormatNumber(d.wheel_speed_radps[i]) +
+                             " rad/s has the wrong sign for a no-load current (kept in the robust fit)");
+      }
     }
     DirectionFit f;
     f.direction = dir;

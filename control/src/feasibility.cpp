@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
@@ -17,12 +18,25 @@ struct Sample {
   InverseResult<double> inv;
 };
 
+// The feasibility walk's bound: 2e7 swing-prediction steps of 5 ms (28 h of trajectory).
+constexpr double kMaxFeasibilitySteps = 2e7;
+
 template <typename F>
 void Walk(const RobotParams<double>& p, const Reference& ref, double step_s, F&& f) {
   if (!(step_s > 0)) throw std::invalid_argument("feasibility: step_s must be > 0");
   std::string why;
   if (!p.IsValid(&why)) throw std::invalid_argument("feasibility: invalid parameter " + why);
   const double end = ref.duration_s();
+  // The swing prediction steps at most 5 ms: bound the work before starting it.
+  const double steps = (end + step_s) / std::min(step_s, 0.005);
+  if (!(steps <= kMaxFeasibilitySteps)) {
+    char b[256];
+    std::snprintf(b, sizeof b,
+                  "feasibility: trajectory %s of %.6g s would take %.3g model evaluations, more than the limit of %.0f "
+                  "(about %.0f s of trajectory)",
+                  ref.name().c_str(), end, steps, kMaxFeasibilitySteps, kMaxFeasibilitySteps * 0.005);
+    throw std::invalid_argument(b);
+  }
   const SwingPrediction swing = PredictSwing(p, ref, end + step_s, std::min(step_s, 0.005));
   const int n = static_cast<int>(std::ceil(end / step_s - 1e-9)) + 1;
   for (int i = 0; i < n; ++i) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <utility>
 
@@ -155,6 +156,15 @@ void ApplyLoad(const LoadSpec& load, RobotConfig* config) {
 int RunSamples(double duration_s, double period_s, double settle_s) {
   if (!(period_s > 0) || !(duration_s >= 0) || !(settle_s >= 0)) {
     throw std::invalid_argument("RunSamples: need a positive period and non-negative durations");
+  }
+  const double n = std::ceil((duration_s + settle_s) / period_s - 1e-9) + 1;
+  if (!(n <= kMaxRunSamples)) {
+    char b[320];
+    std::snprintf(b, sizeof b,
+                  "a run of %.6g s (trajectory) + %.6g s (settling) at a period of %.6g s would have %.3g samples "
+                  "(about %.3g GB in memory), more than the limit of %.0f samples",
+                  duration_s, settle_s, period_s, n, n * 1e3 / 1e9, kMaxRunSamples);
+    throw std::invalid_argument(b);
   }
   return static_cast<int>(std::ceil((duration_s + settle_s) / period_s - 1e-9)) + 1;
 }

@@ -98,6 +98,7 @@ Trajectory::Trajectory(std::string name, std::vector<TrajectorySegment> segments
   }
   // Speeds must join to this relative precision; a spec that writes 0.4286 for 3 m / 7 s passes.
   constexpr double kSpeedJoinTol = 1e-6;
+  constexpr double kMinSegmentDuration_s = 1e-3;
   double t0 = 0.0, x0 = 0.0, y0 = 0.0, s0 = 0.0;
   for (std::size_t k = 0; k < segments_.size(); ++k) {
     const TrajectorySegment& g = segments_[k];
@@ -105,6 +106,13 @@ Trajectory::Trajectory(std::string name, std::vector<TrajectorySegment> segments
     Require(std::isfinite(g.along_m) && g.along_m > 0.0, at + "along_m must be finite and > 0");
     Require(std::isfinite(g.duration_s) && g.duration_s > 0.0,
             at + "duration_s must be finite and > 0");
+    // Shorter than a millisecond (a hundredth of the 10 Hz control period) no controller can
+    // follow, and along / duration^2 overflows long before duration reaches the smallest double.
+    Require(g.duration_s >= kMinSegmentDuration_s,
+            at + "duration_s " + Num(g.duration_s) + " is shorter than " + Num(kMinSegmentDuration_s) + " s");
+    Require(std::isfinite(g.along_m / (g.duration_s * g.duration_s)) && std::isfinite(t0 + g.duration_s) &&
+                std::isfinite(x0 + g.along_m) && std::isfinite(y0 + g.lateral_offset_m),
+            at + "the path or its acceleration is not finite (" + Num(g.along_m) + " m in " + Num(g.duration_s) + " s)");
     Require(std::isfinite(g.lateral_offset_m), at + "lateral_offset_m must be finite");
     Require(std::isfinite(g.start_speed_mps) && g.start_speed_mps >= 0.0,
             at + "start_speed_mps must be finite and >= 0");
@@ -158,6 +166,7 @@ Trajectory::Trajectory(std::string name, std::vector<TrajectorySegment> segments
     y0 += g.lateral_offset_m;
     s0 += pieces_.back().panel_s_m.back();
   }
+  Require(std::isfinite(s0) && std::isfinite(t0), "the path length or the duration is not finite");
   duration_s_ = t0;
   path_length_m_ = s0;
   end_x_m_ = x0;
@@ -257,6 +266,11 @@ TrajectoryPeaks FindPeaks(const Trajectory& trajectory, double step_s) {
   const std::array<Field, 4> fields = {&DesiredState::u1_mps, &DesiredState::du1_mps2,
                                        &DesiredState::u6_radps, &DesiredState::du6_radps2};
   const double end = trajectory.duration_s();
+  // Beyond kMaxPeakSamples grid points (10^4 s at the default 10 ms) the grid is coarsened to
+  // duration / kMaxPeakSamples so the work stays bounded; a peak narrower than that grid step
+  // (a short segment inside a very long trajectory) can then be underestimated.
+  constexpr double kMaxPeakSamples = 1e6;
+  if (end / step_s > kMaxPeakSamples) step_s = end / kMaxPeakSamples;
   const auto n = static_cast<std::size_t>(std::ceil(end / step_s));
   std::array<double, 4> best{}, best_t{};
   for (std::size_t k = 0; k <= n; ++k) {

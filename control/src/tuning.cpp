@@ -26,9 +26,18 @@ ScoredRun RunAndScore(const RobotConfig& plant, const RobotConfig& estimated, co
 
 TuneResult TuneGains(const RobotConfig& plant, const RobotConfig& estimated, const Reference& reference,
                      const TuneOptions& o) {
-  if (!(o.kp_min > 0) || !(o.kp_max > o.kp_min) || o.scan_points < 3 || !(o.kd_over_kp > 0) ||
-      !(o.relative_tolerance > 0)) {
-    throw std::invalid_argument("TuneGains: bad options");
+  if (!(o.kp_min > 0) || !std::isfinite(o.kp_min)) throw std::invalid_argument("tune-gains: --kp-min must be a positive number");
+  if (!(o.kp_max > o.kp_min) || !std::isfinite(o.kp_max)) {
+    throw std::invalid_argument("tune-gains: --kp-max must be a number larger than --kp-min");
+  }
+  if (o.scan_points < 3 || o.scan_points > kMaxScanPoints) {
+    throw std::invalid_argument("tune-gains: --points must be between 3 and " + std::to_string(kMaxScanPoints) +
+                                " (each point is one or two closed-loop runs), not " + std::to_string(o.scan_points));
+  }
+  if (!(o.kd_over_kp > 0) || !std::isfinite(o.kd_over_kp)) throw std::invalid_argument("tune-gains: --ratio (Kd / Kp) must be a positive number");
+  if (!(o.relative_tolerance > 0)) throw std::invalid_argument("tune-gains: relative_tolerance must be positive");
+  if (!(o.inertia_check_scale > 0) || !std::isfinite(o.inertia_check_scale)) {
+    throw std::invalid_argument("tune-gains: --inertia-check must be a positive number");
   }
   TuneResult res;
   RobotConfig light = plant;

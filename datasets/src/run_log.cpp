@@ -66,6 +66,11 @@ RunLog ReadRunLog(const std::string& path) {
   if (!ParseNumber(*period, &log.control_period_s) || !(log.control_period_s > 0)) {
     throw meta_error("control_period_s", "control_period_s must be a positive number, got '" + *period + "'");
   }
+  // The parameter schema's domain of control.period_s (models/params.hpp): a subnormal or huge
+  // period would make every step ratio below overflow.
+  if (!(log.control_period_s >= 1e-5 && log.control_period_s <= 100)) {
+    throw meta_error("control_period_s", "control_period_s must be between 1e-05 and 100 s, got '" + *period + "'");
+  }
   if (const auto seed = t.Meta("seed")) {
     const char* end = seed->data() + seed->size();
     const auto [ptr, ec] = std::from_chars(seed->data(), end, log.seed);

@@ -99,6 +99,52 @@ TEST(FitAmplifier, AllPointsOnTheClampIsAnInputError) {
   }
 }
 
+// One misread point next to the clamp (a reading 1 A above the clamp, or a point just below it
+// read 1 A high) must neither hide the clamp nor take its place: the clamp is where the current
+// stays put over several DAC voltages. The old rule (points near the largest reading) saw only
+// the misread point, so the real clamp points went into the line and peak_current_A was lost.
+TEST(FitAmplifier, MisreadPointNextToTheClampDoesNotHideIt) {
+  for (double misread_at : {21.0, 19.0, -20.0}) {
+    AmplifierData d = Sweep(1.2675, -0.0094, 25.0, 22, 0.0, 7);
+    std::size_t bad = d.dac_V.size();
+    for (std::size_t i = 0; i < d.dac_V.size() && bad == d.dac_V.size(); ++i) {
+      if (d.dac_V[i] == misread_at) bad = i;
+    }
+    ASSERT_LT(bad, d.dac_V.size());
+    d.current_A[bad] += misread_at > 0 ? 1.0 : -1.0;
+    AmplifierFit f;
+    std::string why;
+    ASSERT_TRUE(FitAmplifier(d, {}, &f, &why)) << why;
+    ASSERT_TRUE(f.clamp_positive_A && f.clamp_negative_A && f.clamp_std_A) << "misread at " << misread_at;
+    EXPECT_NEAR(*f.clamp_positive_A, 25.0, 0.01) << "misread at " << misread_at;
+    EXPECT_NEAR(*f.clamp_negative_A, -25.0, 0.01) << "misread at " << misread_at;
+    for (std::size_t i : f.saturated) {
+      EXPECT_NE(i, bad) << "the misread point was taken for the clamp";
+      EXPECT_GE(std::fabs(d.dac_V[i]), 20.0);
+    }
+    std::size_t clamped = 0;
+    for (std::size_t i = 0; i < d.dac_V.size(); ++i) clamped += i != bad && std::fabs(1.2675 * d.dac_V[i] - 0.0094) > 25.0;
+    EXPECT_EQ(f.saturated.size(), clamped) << "misread at " << misread_at;
+    EXPECT_NEAR(f.line.fit.coef[1], 1.2675, 3 * f.line.fit.std[1]) << "misread at " << misread_at;
+  }
+}
+
+// A current that falls as the DAC voltage rises (sign flipped in the wiring or the export) is
+// refused, naming the file and the column, instead of becoming a negative amplifier gain.
+TEST(FitAmplifier, NegativeGainIsAnInputError) {
+  AmplifierData d = Sweep(1.2675, -0.0094, 25.0, 22, 0.0, 8);
+  for (double& i : d.current_A) i = -i;
+  AmplifierFit f;
+  try {
+    FitAmplifier(d, {}, &f, nullptr);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file, "sweep.csv");
+    EXPECT_EQ(e.key, "current_A");
+    EXPECT_NE(e.message.find("gain is -1.2"), std::string::npos) << e.what();
+  }
+}
+
 TEST(TwoSidedNormalQuantile, KnownValues) {
   EXPECT_NEAR(TwoSidedNormalQuantile(0.95), 1.959964, 1e-6);
   EXPECT_NEAR(TwoSidedNormalQuantile(0.6826894921), 1.0, 1e-6);

@@ -207,3 +207,51 @@ TEST_F(CalibrateCli, ExistingOutputIsLeftAsItWasOnBadInput) {
 }
 
 }  // namespace
+
+namespace {
+
+// `calibrate all` lists every file of the folder it did not use, and refuses to write a
+// calibration in which a drive lacks its amplifier line or a no-load curve unless asked to.
+TEST_F(CalibrateCli, AllListsUnusedFilesAndRefusesAMissingCurve) {
+  const fs::path data = dir_ / "bench";
+  fs::create_directories(data);
+  for (const char* f : {"AMP_A.csv", "AMP_B.csv", "Set_A_forward.csv", "Set_A_reverse.csv", "Set_B_forward.csv"}) {
+    fs::copy_file(fs::path("datasets/concic3/calibration") / f, data / f);
+  }
+  // Set_B's reverse run saved under a name calibrate all does not recognise.
+  fs::copy_file("datasets/concic3/calibration/Set_B_reverse.csv", data / "setB_reverse.csv");
+  std::ofstream(data / "notes.txt") << "bench notes\n";
+  const std::string out = Path("cal.yaml");
+  CliRun r = Wmrid("calibrate all --dir " + data.string() + " --out " + out);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("no calibration data for:\n  drive.right.noload_current_A.reverse\n"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("drive.left."), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--allow-missing"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+
+  r = Wmrid("calibrate all --dir " + data.string() + " --out " + out + " --allow-missing --json");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(out));
+  EXPECT_NE(r.err.find("not used (it reads AMP_*.csv and Set_*.csv only):"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find((data / "notes.txt").string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find((data / "setB_reverse.csv").string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("wmrid: warning: no calibration data for (--allow-missing):\n  drive.right.noload_current_A.reverse"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.out.find("\"not_used\""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"missing\": [\n    \"drive.right.noload_current_A.reverse\""), std::string::npos) << r.out;
+
+  // A reverse run labelled forward is refused by its `# direction:` before it is merged.
+  fs::remove(data / "setB_reverse.csv");
+  std::string text = Slurp("datasets/concic3/calibration/Set_B_reverse.csv");
+  text.replace(text.find("# direction: reverse"), 20, "# direction: forward");
+  std::ofstream(data / "Set_B_reverse.csv") << text;
+  r = Wmrid("calibrate all --dir " + data.string() + " --out " + Path("cal2.yaml"));
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find((data / "Set_B_reverse.csv").string() + ":2: key 'direction': forward, but 20 of 20 wheel speeds are negative"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(Path("cal2.yaml")));
+}
+
+}  // namespace

@@ -53,8 +53,13 @@ Reference LoadReference(const std::string& name_or_path);
 // more of them: App. C) when the file has a load mass. Pivot offset and damping stay the file's.
 void ApplyLoad(const LoadSpec& load, RobotConfig* config);
 
+// The longest closed-loop run: 2,000,000 samples (55 h at 10 Hz); the run's states, log and
+// desired columns take about 1 kB a sample, so about 2 GB.
+inline constexpr double kMaxRunSamples = 2e6;
+
 // Control samples for a trajectory of `duration_s` plus `settle_s` (§7.3.1: 10 s):
-// rows k T for k = 0 .. ceil((duration + settle) / T).
+// rows k T for k = 0 .. ceil((duration + settle) / T). More than kMaxRunSamples is
+// std::invalid_argument with the estimate.
 int RunSamples(double duration_s, double period_s, double settle_s = 10.0);
 
 }  // namespace wmrid

@@ -17,6 +17,10 @@
 
 namespace wmrid {
 
+// The scan's bound: each point is one or two closed-loop runs of the trajectory.
+inline constexpr int kMaxScanPoints = 1000;
+
+// Option names in the messages are those of `wmrid tune-gains`.
 struct TuneOptions {
   double kd_over_kp = 0.5;     // §8.2.2: Kp = 1.0, Kd = 0.5
   double kp_min = 0.1;         // scan range of Kp [N m / rad]
