@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "option_checks.hpp"
 #include "wmrid/control/output.hpp"
 #include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/datasets/params_io.hpp"
@@ -29,6 +30,16 @@ std::string FfTablePath(const std::string& log) {
 void RunRun(RunArgs& a, const std::string& command_line) {
   control::RunRequest& q = a.q;
   q.controller = ParseControllerKind(a.controller);
+  q.ff_table_path = a.ff_table.empty() ? FfTablePath(a.log) : a.ff_table;
+  std::vector<NamedPath> outputs = {{"--log", a.log}};
+  if (q.controller == ControllerKind::kFF) {
+    outputs.push_back({a.ff_table.empty() ? "the feed-forward table" : "--ff-table", q.ff_table_path});
+  }
+  CheckOutputsAreNotInputs({{"--plant", a.plant},
+                            {"--controller-params", a.controller_params},
+                            {"--calibration", a.calibration},
+                            {"--trajectory", a.trajectory}},
+                           outputs);
   q.plant = ReadParams(a.plant);
   q.controller_params = ReadParams(a.controller_params);
   if (!a.calibration.empty()) ApplyParamOverlay(a.calibration, q.controller_params);
@@ -38,7 +49,6 @@ void RunRun(RunArgs& a, const std::string& command_line) {
   q.calibration_source = a.calibration;
   q.command_line = command_line;
   q.log_path = a.log;
-  q.ff_table_path = a.ff_table.empty() ? FfTablePath(a.log) : a.ff_table;
   const control::RunOutcome r = control::RunController(q);
   const std::string log_text = FormatRunLog(r.run.log);
   if (r.ff_table) WriteFileAtomic(r.ff_table_path, r.ff_table_csv);
@@ -55,6 +65,7 @@ struct TuneArgs {
 };
 
 void RunTune(const TuneArgs& a) {
+  control::CheckTuneOptions(a.opt);
   RobotConfig cfg = ReadParams(a.params);
   const Reference ref = LoadReference(a.trajectory);
   ApplyLoad(ref.load(), &cfg);
@@ -76,7 +87,7 @@ void AddRunCommand(CLI::App& app) {
   sub->add_option("--trajectory", a->trajectory, "preset name (SL_1, SL_2, LC_1, LC_2, SLC_1, MLC_1, HLC_1, HSLC), desired-trajectory CSV, or YAML/JSON spec")->required();
   sub->add_option("--log", a->log, "run log to write")->required();
   sub->add_option("--ff-table", a->ff_table, "where FF writes its feed-forward table (default: <log>_ff_table.csv)");
-  sub->add_option("--seed", a->q.seed, "seed of the floor disturbance and sensor noise");
+  AddSeedOption(sub, "--seed", &a->q.seed, "seed of the floor disturbance and sensor noise");
   sub->add_option("--settle", a->q.settle_s, "seconds the loop runs on after the trajectory (default 10, §7.3.1)");
   sub->add_option("--mu", a->q.friction_coefficient, "tire-floor friction coefficient for the slip check (default 0.6)");
   sub->add_option("--kp", a->q.gains.kp, "override Kp (default: the tuned one; N m/rad, or 1/s^2 for CT/JCT)");

@@ -22,7 +22,9 @@ void RunScore(const ScoreArgs& a) {
     q.half_track_m = cfg.physical.geometry.half_track_m;
   }
   if (!a.trajectory.empty()) q.reference = LoadReference(a.trajectory);
+  q.reference_source = a.trajectory;
   const control::ScoreResult r = control::ScoreLog(q);
+  for (const auto& w : r.warnings) Progress("wmrid: warning: " + w);
   if (a.json) PrintJson(control::ToJson(r));
   else Say(false, control::FormatText(r));
 }

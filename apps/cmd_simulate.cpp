@@ -1,5 +1,7 @@
 // wmrid simulate: a parameter file and a DAC command table -> a run log (open loop).
 #include "common.hpp"
+#include "option_checks.hpp"
+#include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/control/output.hpp"
 #include "wmrid/datasets/csv.hpp"
 #include "wmrid/datasets/params_io.hpp"
@@ -18,6 +20,8 @@ struct SimulateArgs {
 };
 
 void RunSimulate(const SimulateArgs& a, const std::string& command_line) {
+  CheckOutputsAreNotInputs({{"--params", a.params}, {"--calibration", a.calibration}, {"--commands", a.commands}},
+                           {{"--log", a.log}});
   control::SimulateRequest q;
   q.params = ReadParams(a.params);
   if (!a.calibration.empty()) ApplyParamOverlay(a.calibration, q.params);
@@ -35,6 +39,7 @@ void RunSimulate(const SimulateArgs& a, const std::string& command_line) {
   q.command_line = command_line;
   q.log_path = a.log;
   const control::SimulateResult r = control::Simulate(q);
+  for (const auto& w : r.warnings) Progress("wmrid: warning: " + w);
   WriteRunLog(a.log, r.run.log);
   if (a.json) PrintJson(control::ToJson(r));
   else Say(false, control::FormatText(r));
@@ -49,7 +54,7 @@ void AddSimulateCommand(CLI::App& app) {
   sub->add_option("--calibration", args->calibration, "calibration file applied on top of --params");
   sub->add_option("--commands", args->commands, "CSV with t_s, dac_left_V, dac_right_V at the control period")->required();
   sub->add_option("--log", args->log, "run log to write")->required();
-  sub->add_option("--seed", args->seed, "seed of the floor disturbance and sensor noise");
+  AddSeedOption(sub, "--seed", &args->seed, "seed of the floor disturbance and sensor noise");
   sub->add_option("--settle", args->settle_s, "seconds to keep simulating with 0 V after the table");
   sub->add_flag("--no-load", args->no_load, "simulate without the suspended load");
   sub->add_option("--initial-swing", args->initial_swing_rad, "swing angle the load is released from [rad]")

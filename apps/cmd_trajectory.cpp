@@ -2,6 +2,7 @@
 // table, its feasibility for a parameter set, and the §6.3 stretch to 90 % of the continuous
 // current limit.
 #include "common.hpp"
+#include "option_checks.hpp"
 #include "wmrid/control/output.hpp"
 #include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/datasets/error.hpp"
@@ -17,6 +18,10 @@ struct TrajArgs {
 };
 
 void RunTrajectory(TrajArgs& a, const std::string& command) {
+  if (!a.out.empty()) {
+    CheckOutputsAreNotInputs({{"trajectory", a.trajectory}, {"--params", a.params}, {"--calibration", a.calibration}},
+                             {{"--out", a.out}});
+  }
   control::TrajectoryRequest& q = a.q;
   q.reference = LoadReference(a.trajectory);
   if (!a.params.empty()) {
@@ -51,7 +56,8 @@ void AddTrajectoryCommand(CLI::App& app) {
   sub->add_option("--params", a->params, "parameter file: feasibility from its inverse dynamics, joint table from its geometry");
   sub->add_option("--calibration", a->calibration, "calibration file applied on top of --params");
   sub->add_option("--out", a->out, "write the desired trajectory table (CSV)");
-  sub->add_option("--period", a->q.period_s, "table period [s] (default: the parameter file's, else 0.1)");
+  sub->add_option_function<double>(
+      "--period", [a](const double& v) { a->q.period_s = v; }, "table period [s] (default: the parameter file's, else 0.1)");
   sub->add_option("--mu", a->q.friction_coefficient, "tire-floor friction coefficient for the slip check (default 0.6)");
   sub->add_flag("--stretch", a->q.stretch, "stretch the duration until the peak feed-forward current is at most --fraction of the continuous limit (§6.3)");
   sub->add_option("--fraction", a->q.fraction, "fraction of the continuous current limit for --stretch (default 0.9)");

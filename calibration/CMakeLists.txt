@@ -8,5 +8,6 @@ wmrid_layer(NAME calibration
     src/noload.cpp
     src/bench_generator.cpp
     src/format.cpp
+    src/calibrate.cpp
     src/calibration_output.cpp
   DEPS wmrid::models wmrid::datasets Ceres::ceres)

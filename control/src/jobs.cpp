@@ -11,6 +11,13 @@
 namespace wmrid::control {
 namespace {
 
+// A number as the user would write it back ("nan", "-10", "1e+09"), for messages.
+std::string Show(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
 TrajectoryPeaks Peaks(const Reference& ref) {
   if (ref.trajectory()) return FindPeaks(*ref.trajectory());
   TrajectoryPeaks p;
@@ -94,8 +101,23 @@ RunOutcome RunController(const RunRequest& q) {
   if (std::abs(plant.control.period_s - est.control.period_s) > 1e-12 * plant.control.period_s) {
     throw std::invalid_argument("control.period_s differs between " + q.plant_source + " and " + q.controller_source);
   }
-  if (!(q.settle_s >= 0) || !std::isfinite(q.settle_s)) throw std::invalid_argument("--settle must be >= 0");
-  if (!std::isfinite(q.gains.kp) || !std::isfinite(q.gains.kd)) throw std::invalid_argument("--kp and --kd must be finite");
+  if (!(q.settle_s >= 0) || !std::isfinite(q.settle_s)) {
+    throw std::invalid_argument("--settle " + Show(q.settle_s) + ": must be a finite number of seconds >= 0");
+  }
+  if (!(q.gains.kp > 0) || !std::isfinite(q.gains.kp)) {
+    throw std::invalid_argument("--kp " + Show(q.gains.kp) + ": must be a finite gain > 0");
+  }
+  if (!(q.gains.kd >= 0) || !std::isfinite(q.gains.kd)) {
+    throw std::invalid_argument("--kd " + Show(q.gains.kd) + ": must be a finite gain >= 0");
+  }
+  if (!(q.friction_coefficient > 0) || !std::isfinite(q.friction_coefficient)) {
+    throw std::invalid_argument("--mu " + Show(q.friction_coefficient) + ": must be a finite coefficient > 0");
+  }
+  try {
+    RunSamples(ref.duration_s(), plant.control.period_s, q.settle_s);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("--trajectory " + ref.name() + " with --settle " + Show(q.settle_s) + ": " + e.what());
+  }
 
   RunOutcome out;
   out.controller = q.controller;
@@ -187,9 +209,22 @@ TrajectoryReport DescribeTrajectory(const TrajectoryRequest& q) {
     throw std::invalid_argument("--stretch needs --params (the inverse dynamics gives the currents)");
   }
   if (!(q.fraction > 0 && q.fraction <= 1)) throw std::invalid_argument("--fraction must be in (0, 1]");
-  if (q.period_s < 0) throw std::invalid_argument("--period must be > 0");
-  out.period_s = q.period_s > 0 ? q.period_s : cfg ? cfg->control.period_s : 0.1;
+  if (q.period_s && (!(*q.period_s > 0) || !std::isfinite(*q.period_s))) {
+    throw std::invalid_argument("--period " + Show(*q.period_s) + ": must be a finite number of seconds > 0");
+  }
+  out.period_s = q.period_s ? *q.period_s : cfg ? cfg->control.period_s : 0.1;
   out.original_duration_s = q.reference->duration_s();
+  if (q.table) {
+    const double rows = std::ceil(q.reference->duration_s() / out.period_s - 1e-9) + 1;
+    if (!(rows <= kMaxTableRows)) {
+      std::ostringstream os;
+      os << "--out: trajectory " << q.reference->name() << " of " << q.reference->duration_s() << " s at a period of "
+         << out.period_s << " s would be " << rows << " rows (about " << rows * 300 / 1e9
+         << " GB of text), more than the limit of " << kMaxTableRows
+         << " rows (check --period and the trajectory's duration)";
+      throw std::invalid_argument(os.str());
+    }
+  }
   if (q.stretch) {
     if (!q.reference->trajectory()) throw std::invalid_argument("--stretch needs a preset or a spec, not a table");
     out.stretch = StretchToCurrentLimit(cfg->physical, *q.reference->trajectory(), q.fraction);
@@ -223,6 +258,22 @@ ScoreResult ScoreLog(const ScoreRequest& q) {
                                 "--trajectory NAME");
   }
   ScoreResult out;
+  out.reference_source = q.reference_source.empty() && q.reference ? q.reference->name() : q.reference_source;
+  if (q.reference) {
+    // A reference that contradicts the log's metadata is probably the wrong one.
+    const Reference& ref = *q.reference;
+    if (!q.log.trajectory.empty() && q.log.trajectory != ref.name()) {
+      out.warnings.push_back("--trajectory " + out.reference_source + " is '" + ref.name() + "' but " + q.log_source +
+                             " was run on '" + q.log.trajectory + "' (metadata 'trajectory')");
+    }
+    const double logged_s = q.log.t_s.empty() ? 0.0 : q.log.t_s.back();
+    if (logged_s + q.log.control_period_s < ref.duration_s()) {
+      std::ostringstream os;
+      os << "--trajectory " << out.reference_source << " lasts " << ref.duration_s() << " s but " << q.log_source
+         << " ends at " << logged_s << " s: the indices cover only part of it";
+      out.warnings.push_back(os.str());
+    }
+  }
   out.log_source = q.log_source;
   out.trajectory = q.reference ? q.reference->name() : q.log.trajectory;
   out.controller = q.log.controller;
@@ -256,10 +307,41 @@ SimulateResult Simulate(const SimulateRequest& q) {
       throw InputError(q.commands_source, i < q.row_line.size() ? q.row_line[i] : 0, 1, "t_s", os.str());
     }
   }
+  if (!(q.settle_s >= 0) || !std::isfinite(q.settle_s)) {
+    throw std::invalid_argument("--settle " + Show(q.settle_s) + ": must be a finite number of seconds >= 0");
+  }
+  const double samples = static_cast<double>(q.t_s.size()) + std::round(q.settle_s / T);
+  if (!(samples <= kMaxRunSamples)) {
+    std::ostringstream os;
+    os << "--settle " << q.settle_s << ": the run would have " << samples << " samples at the period of " << T
+       << " s (about " << samples * 1e3 / 1e9 << " GB), more than the limit of " << kMaxRunSamples;
+    throw std::invalid_argument(os.str());
+  }
+  SimulateResult out;
+  // The DAC writes its end code for anything beyond its range: say so instead of simulating a
+  // different command silently.
+  for (const auto* column : {&q.dac_left_V, &q.dac_right_V}) {
+    const auto& v = *column;
+    std::size_t outside = 0, worst = 0;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (std::abs(v[i]) > cfg.sensors.dac_range_V) {
+        if (outside++ == 0 || std::abs(v[i]) > std::abs(v[worst])) worst = i;
+      }
+    }
+    if (outside > 0) {
+      std::ostringstream os;
+      os << q.commands_source << ": " << outside << " of " << v.size() << " values of "
+         << (column == &q.dac_left_V ? "dac_left_V" : "dac_right_V") << " are outside the DAC range of +-"
+         << cfg.sensors.dac_range_V << " V (the largest, " << v[worst] << " V, at line "
+         << (worst < q.row_line.size() ? q.row_line[worst] : 0)
+         << "): the DAC writes its end code, so those samples are clamped";
+      out.warnings.push_back(os.str());
+    }
+  }
   ReplayController ctrl(q.dac_left_V, q.dac_right_V);
   RunOptions o;
   o.seed = q.seed;
-  o.samples = static_cast<int>(q.t_s.size()) + static_cast<int>(std::lround(q.settle_s / T));
+  o.samples = static_cast<int>(samples);
   o.trajectory = "open-loop:" + q.commands_source;
   o.synthetic_note = "simulated: " + q.command_line;
   if (q.initial_swing_rad != 0) {
@@ -268,12 +350,28 @@ SimulateResult Simulate(const SimulateRequest& q) {
     }
     o.initial.swing_rad = q.initial_swing_rad;
   }
-  SimulateResult out;
   out.run = RunClosedLoop(cfg, ctrl, o);
   out.log_path = q.log_path;
   out.params_source = q.params_source;
   out.period_s = T;
   return out;
+}
+
+void CheckTuneOptions(const TuneOptions& o) {
+  if (o.scan_points < 3 || o.scan_points > kMaxScanPoints) {
+    throw std::invalid_argument("--points " + std::to_string(o.scan_points) + ": must be between 3 and " +
+                                std::to_string(kMaxScanPoints) + " (each point is one or two closed-loop runs)");
+  }
+  if (!(o.kp_min > 0) || !std::isfinite(o.kp_min)) throw std::invalid_argument("--kp-min: must be a positive number");
+  if (!(o.kp_max > o.kp_min) || !std::isfinite(o.kp_max)) {
+    throw std::invalid_argument("--kp-max " + Show(o.kp_max) + ": must be larger than --kp-min " + Show(o.kp_min));
+  }
+  if (!(o.kd_over_kp > 0) || !std::isfinite(o.kd_over_kp)) {
+    throw std::invalid_argument("--ratio " + Show(o.kd_over_kp) + ": Kd / Kp must be a positive number");
+  }
+  if (!(o.inertia_check_scale > 0) || !std::isfinite(o.inertia_check_scale)) {
+    throw std::invalid_argument("--inertia-check: must be a positive number");
+  }
 }
 
 }  // namespace wmrid::control

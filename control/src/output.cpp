@@ -149,7 +149,8 @@ Json ToJson(const ScoreResult& r) {
               {"trajectory", r.trajectory},
               {"controller", r.controller},
               {"samples", r.samples},
-              {"indices", ToJson(r.indices)}};
+              {"indices", ToJson(r.indices)},
+              {"warnings", r.warnings}};
 }
 
 std::string FormatText(const ScoreResult& r) {

@@ -3,6 +3,7 @@
 #include "wmrid/calibration/format.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 
@@ -265,6 +266,29 @@ plot::Figure TorqueConstantFigure(const NoloadData& d, const NoloadFit& fit) {
   if (clipped > 0) res.notes.push_back(std::to_string(clipped) + " beyond the panel, drawn at its edge");
   fig.panels.push_back(res);
   return fig;
+}
+
+namespace {
+std::string FileName(const std::string& base) {
+  std::string s;
+  for (char c : base) s += (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-') ? c : '_';
+  return s + ".png";
+}
+}  // namespace
+
+std::vector<std::pair<std::string, plot::Figure>> CalibrationFigures(const calibration::CalibrateResult& r) {
+  std::vector<std::pair<std::string, plot::Figure>> out;
+  for (const auto& a : r.amplifiers) out.emplace_back(FileName(a.name), AmplifierFigure(a.data, a.fit));
+  for (const auto& n : r.noload) {
+    for (const auto* df : {&n.fit.forward, &n.fit.reverse}) {
+      if (!*df) continue;
+      const int direction = (*df)->direction;
+      out.emplace_back(FileName(n.data.motor_set + "_" + (direction > 0 ? "forward" : "reverse")),
+                       NoloadFigure(n.data, n.fit, direction));
+    }
+    out.emplace_back(FileName(n.data.motor_set + "_torque_constant"), TorqueConstantFigure(n.data, n.fit));
+  }
+  return out;
 }
 
 }  // namespace wmrid::report

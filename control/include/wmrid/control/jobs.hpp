@@ -73,7 +73,7 @@ struct TrajectoryRequest {
   std::optional<Reference> reference;
   std::optional<RobotConfig> params;  // feasibility and the joint table need one
   std::string params_source;
-  double period_s = 0;                // table period; 0: the parameter set's, else 0.1 s
+  std::optional<double> period_s;     // table period (default: the parameter set's, else 0.1 s)
   double friction_coefficient = FeasibilityOptions{}.friction_coefficient;
   bool stretch = false;               // to `fraction` of the continuous current limit
   double fraction = 0.9;
@@ -104,12 +104,15 @@ struct ScoreRequest {
   std::string log_source;
   std::optional<double> wheel_radius_m, half_track_m;  // default: the log's metadata
   std::optional<Reference> reference;                  // default: the log's desired columns
+  std::string reference_source;                        // how the caller named it (messages)
 };
 
 struct ScoreResult {
   TrackingIndices indices;
   std::string log_source, trajectory, controller;
   std::size_t samples = 0;
+  std::vector<std::string> warnings;  // a reference whose name or duration contradicts the log
+  std::string reference_source;       // the reference as the caller named it, for the warnings
 };
 
 ScoreResult ScoreLog(const ScoreRequest& request);
@@ -135,9 +138,17 @@ struct SimulateResult {
   RunResult run;
   std::string log_path, params_source;
   double period_s = 0;
+  std::vector<std::string> warnings;  // commands beyond the DAC's range (it writes its end code)
 };
 
 SimulateResult Simulate(const SimulateRequest& request);
+
+// The longest desired table DescribeTrajectory builds: 10^7 rows (about 3 GB of text).
+inline constexpr double kMaxTableRows = 1e7;
+
+// Throws std::invalid_argument naming the option (--points, --kp-min, --kp-max, --ratio,
+// --inertia-check) of a tuning request that cannot run.
+void CheckTuneOptions(const TuneOptions& options);
 
 // ---------------------------------------------------------------------------------------------
 // Throws std::invalid_argument "<source>: key '<name>': out of its domain" if `config` is not valid.

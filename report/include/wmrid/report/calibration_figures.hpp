@@ -4,7 +4,11 @@
 
 #include <string>
 
+#include <utility>
+#include <vector>
+
 #include "wmrid/calibration/amplifier.hpp"
+#include "wmrid/calibration/calibrate.hpp"
 #include "wmrid/calibration/noload.hpp"
 #include "wmrid/report/plot.hpp"
 
@@ -20,5 +24,9 @@ plot::Figure AmplifierFigure(const AmplifierData& data, const AmplifierFit& fit)
 plot::Figure NoloadFigure(const NoloadData& data, const NoloadFit& fit, int direction);
 // The back-EMF line V - I R_a = K_t w over both directions.
 plot::Figure TorqueConstantFigure(const NoloadData& data, const NoloadFit& fit);
+
+// Every figure of a calibration, with its file name: "<amplifier>.png", "<set>_<direction>.png",
+// "<set>_torque_constant.png" (characters other than letters, digits, '_' and '-' become '_').
+std::vector<std::pair<std::string, plot::Figure>> CalibrationFigures(const calibration::CalibrateResult& result);
 
 }  // namespace wmrid::report
