@@ -10,3 +10,8 @@ wmrid_test(test_cli_identify
     test_cli_identify.cpp
   DEPS wmrid::identification wmrid::control wmrid::datasets)
 add_dependencies(test_cli_identify wmrid)
+wmrid_test(test_identify_golden
+  SOURCES
+    test_golden.cpp
+  DEPS nlohmann_json::nlohmann_json)
+add_dependencies(test_identify_golden wmrid)
