@@ -79,7 +79,7 @@ void BM_EquationErrorShipped(benchmark::State& state) {
 BENCHMARK(BM_EquationErrorShipped)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 // A "<label> <seconds> s" figure from the output error's summary warning (Ceres' timings).
-double WarningSeconds(const wmrid::id::IdentifyResult& r, const std::string& label) {
+double WarningSeconds(const wmrid::id::FitResult& r, const std::string& label) {
   for (const auto& w : r.warnings) {
     const auto at = w.find(label + " ");
     if (w.rfind("output-error:", 0) == 0 && at != std::string::npos) return std::atof(w.c_str() + at + label.size() + 1);
@@ -96,9 +96,9 @@ void BM_OutputErrorShipped(benchmark::State& state) {
   const auto& ref = ShippedRuns().ref;
   const auto& logs = ShippedRuns().logs;
   wmrid::id::IdentifyConfig cfg = wmrid::id::DefaultConfig();
-  static const wmrid::id::IdentifyResult start = wmrid::id::EstimateEquationError(wmrid::id::ConditionRuns(logs, ref, cfg), ref, cfg);
+  static const wmrid::id::FitResult start = wmrid::id::EstimateEquationError(wmrid::id::ConditionRuns(logs, ref, cfg), ref, cfg);
   cfg.output_error.linear_solver = kSolvers[state.range(0)];
-  wmrid::id::IdentifyResult r;
+  wmrid::id::FitResult r;
   double ceres_s = 0, linear_s = 0;
   for (auto _ : state) {
     r = wmrid::id::EstimateOutputError(logs, ref, cfg, &start);
@@ -195,7 +195,7 @@ int OutputErrorSpreadMain(int seeds, const wmrid::id::IdentifyConfig& cfg) {
     const std::uint64_t seed = 1000 + 10 * static_cast<std::uint64_t>(s);
     auto logs = wmrid::test::JointRuns(truth, nominal, seed);
     logs.back() = wmrid::test::MakeSwingRelease(truth, seed + 4, 0.1 * (1 + 0.05 * std::sin(static_cast<double>(seed))));
-    wmrid::id::IdentifyResult ee, oe;
+    wmrid::id::FitResult ee, oe;
     try {
       ee = wmrid::id::EstimateEquationError(wmrid::id::ConditionRuns(logs, nominal, cfg), nominal, cfg);
       oe = wmrid::id::EstimateOutputError(logs, nominal, cfg, &ee);

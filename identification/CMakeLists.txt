@@ -7,10 +7,16 @@ wmrid_layer(NAME identification_config
     src/parameters.cpp
     src/config.cpp
   DEPS wmrid::models wmrid::datasets)
+# Public headers need models, datasets and nlohmann (json.hpp); Ceres only in src/ (the public
+# headers forward-declare ceres::CostFunction).
 wmrid_layer(NAME identification
   SOURCES
     src/common.cpp
     src/equation_error.cpp
     src/output_error.cpp
     src/validation.cpp
-  DEPS wmrid::identification_config wmrid::models wmrid::datasets wmrid::report wmrid::control Ceres::ceres)
+    src/pipeline.cpp
+    src/json.cpp
+    src/text_report.cpp
+  DEPS wmrid::identification_config wmrid::models wmrid::datasets nlohmann_json::nlohmann_json)
+target_link_libraries(wmrid_identification PRIVATE Ceres::ceres)

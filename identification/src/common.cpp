@@ -490,7 +490,7 @@ Eigen::VectorXd Gradient(const ParamTable& t, const std::vector<double>& x, cons
 
 void AssembleEstimates(const ParamTable& table, const std::vector<double>& x, const Eigen::MatrixXd& cov,
                        const RobotConfig& reference, const IdentifyConfig& config,
-                       const std::vector<std::string>& dropped, IdentifyResult* r) {
+                       const std::vector<std::string>& dropped, FitResult* r) {
   auto is_dropped = [&dropped](const std::string& n) { return std::find(dropped.begin(), dropped.end(), n) != dropped.end(); };
   r->parameters.clear();
   r->estimated_names.clear();
@@ -589,7 +589,7 @@ void AssembleEstimates(const ParamTable& table, const std::vector<double>& x, co
     }
 }
 
-void FillSolverReport(const ceres::Solver::Summary& s, const std::string& method, IdentifyResult* r) {
+void FillSolverReport(const ceres::Solver::Summary& s, const std::string& method, FitResult* r) {
   r->solver.method = method;
   r->solver.linear_solver = ceres::LinearSolverTypeToString(s.linear_solver_type_used);
   r->solver.termination = ceres::TerminationTypeToString(s.termination_type);

@@ -673,7 +673,7 @@ ceres::Solver::Summary Solve(ceres::Problem* problem, const IdentifyConfig& conf
 
 }  // namespace
 
-IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, const RobotConfig& reference,
+FitResult EstimateEquationError(const std::vector<ConditionedRun>& runs, const RobotConfig& reference,
                                      const IdentifyConfig& config) {
   const auto t0 = std::chrono::steady_clock::now();
   ParamTable table(reference.physical, config.parameters, config.distribution);
@@ -690,7 +690,7 @@ IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, co
   auto columns = [&](const Built& b) { return table.num_estimated() + static_cast<int>(b.parameters.size()) - 1; };
 
   // Pass 1 (with an AR noise model only): analytic noise levels, then the AR noise of its residuals.
-  IdentifyResult res;
+  FitResult res;
   std::vector<std::string> dropped, directions;
   int total_iterations = 0;
   if (config.ar_order > 0) {

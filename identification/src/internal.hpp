@@ -52,7 +52,7 @@ bool PutLoadMassOnItsBound(const ParamTable& table, std::vector<double>* x, cere
 // Fills parameters, base, identified, identified_std, correlation of `r` and appends to its warnings.
 void AssembleEstimates(const ParamTable& table, const std::vector<double>& x, const Eigen::MatrixXd& cov,
                        const RobotConfig& reference, const IdentifyConfig& config,
-                       const std::vector<std::string>& dropped, IdentifyResult* r);
+                       const std::vector<std::string>& dropped, FitResult* r);
 
 // Where the residuals of one data block come from: rows [a, b) of run `run`, `channels` residuals
 // per row (row-major), the layout of ChunkResidual.
@@ -120,6 +120,6 @@ std::vector<std::string> Unidentifiable(const Information& info, const double* x
                                         double max_relative_std, std::vector<std::string>* directions,
                                         Eigen::VectorXd* singular_values);
 
-void FillSolverReport(const ceres::Solver::Summary& s, const std::string& method, IdentifyResult* r);
+void FillSolverReport(const ceres::Solver::Summary& s, const std::string& method, FitResult* r);
 
 }  // namespace wmrid::id::detail

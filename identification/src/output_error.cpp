@@ -448,8 +448,8 @@ ceres::CostFunction* MakeOutputErrorCost(const ParamTable* table, const Shooting
   return new SegmentCost(model, Eigen::MatrixXd(n.d.cwiseSqrt().cwiseInverse().asDiagonal()));
 }
 
-IdentifyResult EstimateOutputError(const std::vector<RunLog>& logs, const RobotConfig& reference,
-                                   const IdentifyConfig& config, const IdentifyResult* start) {
+FitResult EstimateOutputError(const std::vector<RunLog>& logs, const RobotConfig& reference,
+                                   const IdentifyConfig& config, const FitResult* start) {
   const auto t0 = std::chrono::steady_clock::now();
   const OutputErrorConfig& oc = config.output_error;
   if (oc.noise != "process" && oc.noise != "measurement")
@@ -601,7 +601,7 @@ IdentifyResult EstimateOutputError(const std::vector<RunLog>& logs, const RobotC
   const double chi2 = dof > 0 ? 2 * summary.final_cost / dof : 1.0;
   if (chi2 > 1) cov *= chi2;
 
-  IdentifyResult res;
+  FitResult res;
   // Per run and row: the angle residuals (simulated - measured) and the segments' innovations
   // (the whitened residuals of the measured rows), NaN where no segment measures the row.
   for (const ShootingRun& run : runs) {

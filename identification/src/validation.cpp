@@ -3,8 +3,9 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "wmrid/control/runner.hpp"
 #include "wmrid/identification/identify.hpp"
+#include "wmrid/models/kinematics.hpp"
+#include "wmrid/models/plant.hpp"
 
 namespace wmrid::id {
 
@@ -29,28 +30,31 @@ Simulation SimulateLoggedInput(const RunLog& log, const RobotConfig& params, dou
   RobotConfig cfg = params;
   cfg.physical.load.present = log.load_present;
   const double T = cfg.control.period_s;
-  RunOptions o;
-  o.samples = static_cast<int>(n);
-  o.seed = log.seed;
-  o.plant.disturbance = false;
-  o.initial.theta_left_rad = log.wheel_left_rad[0];
-  o.initial.theta_right_rad = log.wheel_right_rad[0];
+  // The plant of models/ without floor disturbance, from the logged initial state, each logged DAC
+  // pair held for one period (the DAC quantizes them again: a no-op on logged codes).
+  PlantOptions options;
+  options.disturbance = false;
+  Plant plant(cfg, log.seed, options);
+  PlantState initial;
+  initial.theta_left_rad = log.wheel_left_rad[0];
+  initial.theta_right_rad = log.wheel_right_rad[0];
   const double wl = (log.wheel_left_rad[1] - log.wheel_left_rad[0]) / T;
   const double wr = (log.wheel_right_rad[1] - log.wheel_right_rad[0]) / T;
-  BodyFromWheelRates(cfg.physical, wl, wr, &o.initial.u1_mps, &o.initial.u6_radps);
-  o.initial.stuck = wl == 0 && wr == 0;
+  BodyFromWheelRates(cfg.physical, wl, wr, &initial.u1_mps, &initial.u6_radps);
+  initial.stuck = wl == 0 && wr == 0;
   if (log.load_present && log.has_swing()) {
-    o.initial.swing_rad = log.swing_rad[0] - swing_offset_rad;
-    o.initial.u7_radps = (log.swing_rad[1] - log.swing_rad[0]) / T;
+    initial.swing_rad = log.swing_rad[0] - swing_offset_rad;
+    initial.u7_radps = (log.swing_rad[1] - log.swing_rad[0]) / T;
   }
-  ReplayController replay(log.dac_left_V, log.dac_right_V);
-  const RunResult res = RunClosedLoop(cfg, replay, o);
+  plant.Reset(initial);
   Simulation s;
   for (auto& c : s.channel) c.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
-    s.channel[kFitWheelLeft][k] = res.states[k].theta_left_rad;
-    s.channel[kFitWheelRight][k] = res.states[k].theta_right_rad;
-    s.channel[kFitSwing][k] = res.states[k].swing_rad + swing_offset_rad;
+    const PlantState& x = plant.state();
+    s.channel[kFitWheelLeft][k] = x.theta_left_rad;
+    s.channel[kFitWheelRight][k] = x.theta_right_rad;
+    s.channel[kFitSwing][k] = x.swing_rad + swing_offset_rad;
+    if (k + 1 < n) plant.Step(log.dac_left_V[k], log.dac_right_V[k]);
   }
   s.fit_percent[kFitWheelLeft] = FitPercent(log.wheel_left_rad, s.channel[kFitWheelLeft]);
   s.fit_percent[kFitWheelRight] = FitPercent(log.wheel_right_rad, s.channel[kFitWheelRight]);

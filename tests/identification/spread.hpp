@@ -54,7 +54,7 @@ inline std::vector<SpreadRow> SeedSpread(std::uint64_t first_seed, int seeds, co
     // At rest the robot is stuck and the disturbance never acts, so the swing release would repeat
     // bit for bit: its quantization error is random only through the release angle (+-5 %).
     logs.back() = MakeSwingRelease(truth, seed + 4, 0.1 * (1 + 0.05 * std::sin(static_cast<double>(seed))));
-    id::IdentifyResult r;
+    id::FitResult r;
     try {
       r = id::EstimateEquationError(id::ConditionRuns(logs, nominal, cfg), nominal, cfg);
     } catch (const id::NotIdentifiable& e) {

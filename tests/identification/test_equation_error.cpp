@@ -16,7 +16,7 @@
 namespace wmrid::id {
 namespace {
 
-const Estimate& Find(const IdentifyResult& r, const std::string& name) {
+const Estimate& Find(const FitResult& r, const std::string& name) {
   for (const auto& e : r.parameters)
     if (e.name == name) return e;
   for (const auto& e : r.base)
@@ -26,7 +26,7 @@ const Estimate& Find(const IdentifyResult& r, const std::string& name) {
 
 double TruthOf(const RobotConfig& truth, const std::string& name) { return test::TruthValue(truth, name); }
 
-void Print(const IdentifyResult& r, const RobotConfig& truth) {
+void Print(const FitResult& r, const RobotConfig& truth) {
   for (const auto* list : {&r.parameters, &r.base})
     for (const auto& e : *list)
       std::printf("  %-36s %12.6g +- %-10.3g truth %12.6g  (%+.2f %%, %+.2f sigma) %s\n", e.name.c_str(), e.value, e.std,
@@ -43,7 +43,7 @@ TEST(EquationError, JointFitRecoversTheTruth) {
   const std::vector<RunLog> logs = test::JointRuns(truth, nominal, 100);
   const IdentifyConfig cfg = DefaultConfig();
   const auto runs = ConditionRuns(logs, nominal, cfg);
-  const IdentifyResult r = EstimateEquationError(runs, nominal, cfg);
+  const FitResult r = EstimateEquationError(runs, nominal, cfg);
   Print(r, truth);
   auto rel = [&](const std::string& n) { return Find(r, n).value / TruthOf(truth, n) - 1; };
   EXPECT_LT(std::abs(rel("base.effective_mass_kg")), 0.01);
@@ -62,7 +62,7 @@ TEST(EquationError, SpeedCoefficientIntervalCoversTruth) {
   const RobotConfig truth = test::Truth(), nominal = test::Nominal();
   const std::vector<RunLog> logs = test::JointRuns(truth, nominal, 100);
   const IdentifyConfig cfg = DefaultConfig();
-  const IdentifyResult r = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
+  const FitResult r = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
   const Estimate& df = Find(r, "tire.speed_coefficient_s_per_m");
   EXPECT_LT(std::abs(df.value - TruthOf(truth, df.name)), 1.96 * df.std);
   const Estimate& cf = Find(r, "tire.rolling_coefficient");
@@ -86,8 +86,8 @@ TEST(EquationError, SwingOffsetAbsorbsAShiftedEncoderZero) {
   }
   ASSERT_GE(loaded, 2);
   const IdentifyConfig cfg = DefaultConfig();
-  const IdentifyResult a = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
-  const IdentifyResult b = EstimateEquationError(ConditionRuns(shifted, nominal, cfg), nominal, cfg);
+  const FitResult a = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
+  const FitResult b = EstimateEquationError(ConditionRuns(shifted, nominal, cfg), nominal, cfg);
   ASSERT_EQ(a.swing_offset_rad.size(), logs.size());
   for (std::size_t r = 0; r < logs.size(); ++r) {
     if (!logs[r].has_swing()) {
@@ -109,8 +109,8 @@ TEST(EquationError, SwingOffsetAbsorbsAShiftedEncoderZero) {
   }
   IdentifyConfig none = DefaultConfig();
   none.swing_offset = false;
-  const IdentifyResult c = EstimateEquationError(ConditionRuns(logs, nominal, none), nominal, none);
-  const IdentifyResult d = EstimateEquationError(ConditionRuns(shifted, nominal, none), nominal, none);
+  const FitResult c = EstimateEquationError(ConditionRuns(logs, nominal, none), nominal, none);
+  const FitResult d = EstimateEquationError(ConditionRuns(shifted, nominal, none), nominal, none);
   const Estimate& fc = Find(c, "base.load_first_moment_kgm");
   const Estimate& fd = Find(d, "base.load_first_moment_kgm");
   EXPECT_TRUE(std::isnan(c.swing_offset_rad.back()));
@@ -124,7 +124,7 @@ TEST(EquationError, ResidualForms) {
   for (bool acc : {false, true}) {
     IdentifyConfig cfg = DefaultConfig();
     cfg.acceleration_form = acc;
-    const IdentifyResult r = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
+    const FitResult r = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
     std::printf("%s form:\n", acc ? "acceleration" : "current");
     Print(r, truth);
   }
@@ -134,7 +134,7 @@ TEST(EquationError, StraightLinesOnlyReportYawAndLoadNotIdentifiable) {
   const RobotConfig truth = test::Truth(), nominal = test::Nominal();
   const std::vector<RunLog> logs{test::MakePresetRun("SL_1", truth, nominal, 11), test::MakePresetRun("SL_2", truth, nominal, 12)};
   const IdentifyConfig cfg = DefaultConfig();
-  const IdentifyResult r = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
+  const FitResult r = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
   Print(r, truth);
   auto has = [&](const std::string& n) {
     return std::find(r.not_identifiable.begin(), r.not_identifiable.end(), n) != r.not_identifiable.end();
@@ -163,7 +163,7 @@ TEST(EquationError, PhysicalMassesAreRankDeficient) {
   IdentifyConfig cfg = DefaultConfig();
   cfg.parameters = {{"body.mass_kg", ParamStatus::kFree, {}, 0}, {"wheel.spin_inertia_kgm2", ParamStatus::kFree, {}, 0},
                     {"tire.rolling_coefficient", ParamStatus::kFree, {}, 0}};
-  const IdentifyResult r = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
+  const FitResult r = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
   Print(r, truth);
   ASSERT_EQ(r.directions.size(), 1u);
   EXPECT_NE(r.directions[0].find("body.mass_kg"), std::string::npos);
@@ -239,7 +239,7 @@ TEST(EquationError, NoDisturbanceBiasIsSmall) {
   for (const char* preset : {"SL_2", "SLC_1", "LC_2"}) logs.push_back(test::MakePresetRun(preset, truth, nominal, 7, 2.0, quiet));
   IdentifyConfig cfg = DefaultConfig();
   cfg.parameters.resize(4);
-  const IdentifyResult r = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
+  const FitResult r = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
   Print(r, truth);
   auto rel = [&](const std::string& n) { return Find(r, n).value / TruthOf(truth, n) - 1; };
   EXPECT_LT(std::abs(rel("base.effective_mass_kg")), 0.002);
@@ -286,8 +286,8 @@ TEST(IdentifyConfig, InstrumentsNoneIsLeastSquares) {
   EXPECT_EQ(c.instruments, Instruments::kNone);
   const RobotConfig truth = test::Truth(), nominal = test::Nominal();
   const std::vector<RunLog> logs = test::JointRuns(truth, nominal, 100);
-  const IdentifyResult ls = EstimateEquationError(ConditionRuns(logs, nominal, c), nominal, c);
-  const IdentifyResult iv = EstimateEquationError(ConditionRuns(logs, nominal, DefaultConfig()), nominal, DefaultConfig());
+  const FitResult ls = EstimateEquationError(ConditionRuns(logs, nominal, c), nominal, c);
+  const FitResult iv = EstimateEquationError(ConditionRuns(logs, nominal, DefaultConfig()), nominal, DefaultConfig());
   EXPECT_EQ(ls.solver.estimator, "least squares");
   EXPECT_EQ(iv.solver.estimator.rfind("instrumental variables", 0), 0u) << iv.solver.estimator;
   EXPECT_NE(Find(ls, "base.effective_yaw_inertia_kgm2").value, Find(iv, "base.effective_yaw_inertia_kgm2").value);

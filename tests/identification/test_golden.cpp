@@ -195,6 +195,27 @@ TEST_P(IdentifyGolden, MatchesTheGolden) {
   }
 }
 
+// Without --validate (or --report) nothing is simulated: the JSON says "validation": "not run" and
+// no run has fit_percent; everything else is the golden's.
+TEST_F(IdentifyGolden, WithoutValidateTheFitsAreLeftOut) {
+  const std::string w = dir_->string();
+  const auto r = RunWmrid("identify --params datasets/concic3/nominal.yaml --calibration " + w +
+                          "/cal.yaml --json --log-dir datasets/concic3/runs --out " + w + "/equation_error.yaml");
+  ASSERT_EQ(r.status, 0) << r.err;
+  nlohmann::json got = nlohmann::json::parse(r.out);
+  EXPECT_EQ(got.value("validation", ""), "not run");
+  nlohmann::json want = nlohmann::json::parse(Slurp(std::string(kGolden) + "/equation_error.json"));
+  for (auto& [name, run] : want["fit"].items()) {
+    EXPECT_FALSE(got["fit"][name].contains("fit_percent")) << name;
+    run.erase("fit_percent");
+  }
+  got.erase("validation");
+  std::vector<std::string> diffs;
+  CompareJson(want, nlohmann::json::parse(ReplaceAll(got.dump(), w, "@W@")), "", &diffs);
+  EXPECT_TRUE(diffs.empty()) << diffs.size() << " differences, first: " << (diffs.empty() ? "" : diffs[0]);
+  EXPECT_NE(r.err.find("validation: not run"), std::string::npos) << r.err;
+}
+
 INSTANTIATE_TEST_SUITE_P(Shipped, IdentifyGolden, ::testing::ValuesIn(Cases()),
                          [](const ::testing::TestParamInfo<Case>& i) { return i.param.name; });
 

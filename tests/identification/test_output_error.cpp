@@ -262,7 +262,7 @@ TEST(OutputError, SegmentCovarianceMatchesMonteCarlo) {
   }
 }
 
-const Estimate& Find(const IdentifyResult& r, const std::string& name) {
+const Estimate& Find(const FitResult& r, const std::string& name) {
   for (const auto* list : {&r.parameters, &r.base})
     for (const auto& e : *list)
       if (e.name == name) return e;
@@ -272,7 +272,7 @@ const Estimate& Find(const IdentifyResult& r, const std::string& name) {
 double TruthOf(const RobotConfig& truth, const std::string& name) { return test::TruthValue(truth, name); }
 
 struct BothMethods {
-  IdentifyResult ee, oe, oe_dense;
+  FitResult ee, oe, oe_dense;
 };
 
 // Equation error, then the output error from its estimate, SPARSE_SCHUR (the default) and, with
@@ -283,7 +283,7 @@ BothMethods FitBoth(const std::vector<RunLog>& logs, const RobotConfig& nominal,
   BothMethods b;
   b.ee = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
   b.oe = EstimateOutputError(logs, nominal, cfg, &b.ee);
-  std::vector<const IdentifyResult*> solved = {&b.oe};
+  std::vector<const FitResult*> solved = {&b.oe};
   if (dense) {
     IdentifyConfig d = cfg;
     d.output_error.linear_solver = "dense_qr";
@@ -318,12 +318,12 @@ const BothMethods& CalmFit() {
   return b;
 }
 
-double Rel(const IdentifyResult& r, const RobotConfig& truth, const std::string& n) {
+double Rel(const FitResult& r, const RobotConfig& truth, const std::string& n) {
   return Find(r, n).value / TruthOf(truth, n) - 1;
 }
 
 // The estimated floor-torque std, the last value of the sequence in the output-error warning.
-double EstimatedDisturbanceStd(const IdentifyResult& r) {
+double EstimatedDisturbanceStd(const FitResult& r) {
   const std::string& w = r.warnings.back();
   const auto at = w.rfind("-> ");
   return at == std::string::npos ? NAN : std::atof(w.c_str() + at + 3);
@@ -386,8 +386,8 @@ TEST(OutputError, LoadMassStopsAtItsPhysicalBound) {
   auto logs = test::JointRuns(truth, nominal, seed);
   logs.back() = test::MakeSwingRelease(truth, seed + 4, 0.1 * (1 + 0.05 * std::sin(static_cast<double>(seed))));
   const IdentifyConfig cfg = DefaultConfig();
-  const IdentifyResult ee = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
-  IdentifyResult oe;
+  const FitResult ee = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
+  FitResult oe;
   ASSERT_NO_THROW(oe = EstimateOutputError(logs, nominal, cfg, &ee));
   std::string why;
   EXPECT_TRUE(oe.identified.physical.IsValid(&why)) << why;
@@ -408,10 +408,10 @@ TEST(OutputError, HoldsTheEquationErrorsSwingOffsets) {
     if (l.has_swing())
       for (double& z : l.swing_rad) z += 0.05;
   const IdentifyConfig cfg = DefaultConfig();
-  const IdentifyResult ee = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
-  const IdentifyResult ee_s = EstimateEquationError(ConditionRuns(shifted, nominal, cfg), nominal, cfg);
-  const IdentifyResult oe = EstimateOutputError(logs, nominal, cfg, &ee);
-  const IdentifyResult oe_s = EstimateOutputError(shifted, nominal, cfg, &ee_s);
+  const FitResult ee = EstimateEquationError(ConditionRuns(logs, nominal, cfg), nominal, cfg);
+  const FitResult ee_s = EstimateEquationError(ConditionRuns(shifted, nominal, cfg), nominal, cfg);
+  const FitResult oe = EstimateOutputError(logs, nominal, cfg, &ee);
+  const FitResult oe_s = EstimateOutputError(shifted, nominal, cfg, &ee_s);
   int checked = 0;
   for (const auto& e : oe.parameters) {
     if (!e.estimated) continue;

@@ -275,7 +275,9 @@ struct SolverReport {
   bool usable = false;
 };
 
-struct IdentifyResult {
+// One estimator's result (EstimateEquationError, EstimateOutputError); pipeline.hpp's Identify
+// wraps it with the per-run reports and the verdict.
+struct FitResult {
   Method method = Method::kEquationError;
   CurrentSource current = CurrentSource::kDac;
   std::vector<Estimate> parameters;          // table entries
@@ -302,12 +304,12 @@ struct IdentifyResult {
 struct NotIdentifiable : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
-IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, const RobotConfig& reference,
+FitResult EstimateEquationError(const std::vector<ConditionedRun>& runs, const RobotConfig& reference,
                                      const IdentifyConfig& config);
 
-// Validation by simulation: the plant (models/plant.hpp through RunClosedLoop with a
-// ReplayController) under the run's logged DAC commands from its logged initial state (wheel and
-// swing angles at the first row, rates from the first difference), without floor disturbance, so
+// Validation by simulation: the plant (models/plant.hpp) under the run's logged DAC commands from
+// its logged initial state (wheel and swing angles at the first row, rates from the first
+// difference), without floor disturbance, so
 // the prediction is the model's alone. Fit per channel as MATLAB's `compare` computes it:
 //   fit % = 100 (1 - ||y - y_hat|| / ||y - mean(y)||)
 // on the wheel angles and the swing angle (NaN where a channel is absent or constant).

@@ -148,7 +148,7 @@ struct ShootingRun {
   std::vector<double> wl, wr, zeta;           // encoder angles at mid-count [rad]
   double sigma_wheel_rad = 0, sigma_swing_rad = 0;
 };
-// swing_offset_rad: the run's swing offset (IdentifyResult::swing_offset_rad of the equation error:
+// swing_offset_rad: the run's swing offset (FitResult::swing_offset_rad of the equation error:
 // logged less true angle, the floor's half count included), subtracted from the logged swing; NaN:
 // the logged swing at mid-count, as the wheels.
 ShootingRun MakeShootingRun(const RunLog& log, const RobotConfig& reference, const IdentifyConfig& config,
@@ -182,7 +182,7 @@ ceres::CostFunction* MakeOutputErrorCost(const ParamTable* table, const Shooting
 // output_error config, InputError for bad logs (ConditionRuns' checks), NotIdentifiable without a
 // usable segment, with a failed solve, a rank-deficient covariance or a parameter file outside
 // the schema domains.
-IdentifyResult EstimateOutputError(const std::vector<RunLog>& logs, const RobotConfig& reference,
-                                   const IdentifyConfig& config, const IdentifyResult* start = nullptr);
+FitResult EstimateOutputError(const std::vector<RunLog>& logs, const RobotConfig& reference,
+                                   const IdentifyConfig& config, const FitResult* start = nullptr);
 
 }  // namespace wmrid::id

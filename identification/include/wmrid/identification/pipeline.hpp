@@ -1,0 +1,117 @@
+// One identification job as one library call: id::Identify(request) -> result.
+//
+// The request holds what is already read (datasets/ reads the files): the --params model with the
+// calibration applied, the runs to fit and the runs held out, the config, the estimator and the
+// options. Identify conditions the runs, fits them (equation error; output error started from the
+// equation-error estimate), computes the residual whiteness of each fitted run, validates by
+// simulation where asked, and gives every result a verdict: it throws NoResult ("no usable
+// result", exit 3 at the command line) or adds named warnings (kWarning* below). The JSON
+// (json.hpp: ToJson) and the text report (TextReport) are built from the result alone.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "wmrid/datasets/params_io.hpp"
+#include "wmrid/datasets/run_log.hpp"
+#include "wmrid/identification/identify.hpp"
+
+namespace wmrid::id {
+
+// No usable result (exit 3): what() says why.
+struct NoResult : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Warning kinds (the JSON's warnings[].kind).
+// The estimator's own remark.
+inline constexpr const char* kWarningEstimator = "estimator";
+
+struct Warning {
+  std::string kind;     // one of kWarning* above
+  std::string message;  // what and how much
+};
+
+// One run log, with the name the results use for it (unique within a request).
+struct NamedRun {
+  std::string name;
+  RunLog log;
+};
+
+// Where the inputs came from, for the text report only.
+struct IdentifySources {
+  std::string params, calibration, config;  // config "" = the built-in default
+};
+
+struct IdentifyRequest {
+  RobotConfig reference;            // --params with the calibration applied: start values and all held
+  std::vector<NamedRun> runs;       // fitted jointly
+  std::vector<NamedRun> hold_out;   // validation only
+  IdentifyConfig config;            // DefaultConfig() or ReadIdentifyConfig(path)
+  std::string config_name = "default config";  // names the config in InputError messages
+  Method method = Method::kEquationError;
+  bool validate = false;            // simulate every run under its logged input (the per-run fit %)
+  IdentifySources sources;
+};
+
+// Sample autocorrelation of one fitted run's whitened residual channel.
+struct Whiteness {
+  int rows = 0;                    // residual rows (0: channel absent)
+  double whitened_rms = NAN;       // 1 when the noise model holds
+  double band95 = NAN;             // 1.96 / sqrt(rows)
+  std::vector<double> lags;        // lags 1 .. kWhitenessLags
+  int lags_outside_band = 0;
+};
+inline constexpr int kWhitenessLags = 10;
+inline constexpr const char* kWhitenessChannelNames[3] = {"wheel_left", "wheel_right", "swing"};
+
+struct RunReport {
+  std::string name, log_path;
+  bool used = false;               // fitted (false: held out)
+  std::size_t samples = 0;
+  int index = -1;                  // into the fitted (or held-out) runs
+  int wheel_rows = 0, swing_rows = 0;               // rows the estimate uses (fitted runs)
+  double swing_offset_rad = NAN, swing_offset_std_rad = NAN;  // NaN: none estimated
+  bool validated = false;          // identified / nominal hold the simulations
+  Simulation identified, nominal;  // under the logged DAC input
+  Whiteness whiteness[3];          // fitted runs: wheel left, right, swing
+};
+
+// The output error's agreement with its equation-error start, per estimated name.
+struct Agreement {
+  std::string name;
+  double start_value = 0, start_std = 0;
+  double difference = 0, combined_std = 0;  // output - equation error, hypot of both sigma
+  bool within_combined_std = false;
+};
+
+struct IdentifyResult {
+  Method method = Method::kEquationError;
+  CurrentSource current = CurrentSource::kDac;
+  FitResult fit;                           // the final estimate
+  bool has_start = false;                  // output error: `start` is its equation-error start
+  FitResult start;                         // equation error (the swing offsets come from it)
+  std::vector<Agreement> agreement;        // output error only
+  std::vector<std::string> not_identifiable;  // names, without repeats
+  std::vector<RunReport> runs;             // fitted runs first, then the held-out ones
+  std::vector<ConditionedRun> conditioned; // the fitted runs, as the equation error saw them
+  bool validated = false;                  // request.validate
+  bool acceleration_form = true;           // config residual form (for the residual plots)
+  std::vector<Warning> warnings;
+  IdentifySources sources;
+  int fitted_runs = 0, held_out_runs = 0;
+};
+
+// The checks of the config against the model that need no log: a parameter the table cannot take,
+// a robust loss with the output error. Throws InputError naming config_name and the key.
+void CheckConfig(const RobotConfig& reference, const IdentifyConfig& config, Method method,
+                 const std::string& config_name);
+
+// Runs the identification. Throws InputError (bad logs or config, naming the file and key or
+// line), std::invalid_argument (a bad request) or NoResult.
+IdentifyResult Identify(const IdentifyRequest& request);
+
+// The text report (the same figures as ToJson).
+std::string TextReport(const IdentifyResult& result);
+
+}  // namespace wmrid::id
