@@ -13,14 +13,11 @@
 
 namespace wmrid::id::detail {
 
+// Ceres's own parser (case-insensitive, its names): the config reader allows only the listed ones.
 ceres::LinearSolverType ParseLinearSolver(const std::string& name) {
-  if (name == "dense_qr") return ceres::DENSE_QR;
-  if (name == "dense_normal_cholesky") return ceres::DENSE_NORMAL_CHOLESKY;
-  if (name == "dense_schur") return ceres::DENSE_SCHUR;
-  if (name == "sparse_schur") return ceres::SPARSE_SCHUR;
-  if (name == "sparse_normal_cholesky") return ceres::SPARSE_NORMAL_CHOLESKY;
-  if (name == "iterative_schur") return ceres::ITERATIVE_SCHUR;
-  throw std::invalid_argument("unknown linear solver '" + name + "'");
+  ceres::LinearSolverType type;
+  if (!ceres::StringToLinearSolverType(name, &type)) throw std::invalid_argument("unknown linear solver '" + name + "'");
+  return type;
 }
 
 std::string LinearSolverName(ceres::LinearSolverType t) { return ceres::LinearSolverTypeToString(t); }

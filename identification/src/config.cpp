@@ -86,7 +86,7 @@ IdentifyConfig ReadIdentifyConfig(const std::string& path) {
   if (root.isNone() || root.empty()) return c;
   rd.Keys(root, "", {"parameters", "distribution", "current", "robust_loss", "noise", "min_contact_speed_mps",
                      "identifiability", "chunk_samples", "wheel_difference_span", "residual_form", "instruments", "solver", "output_error", "description",
-                     "swing_offset"});
+                     "swing_offset", "adequacy"});
   if (!root["parameters"].isNone()) {
     const cv::FileNode ps = root["parameters"];
     if (!ps.isSeq()) rd.Fail("parameters", "expected a list of {name, status[, value, std]}");
@@ -193,6 +193,21 @@ IdentifyConfig ReadIdentifyConfig(const std::string& path) {
       o.continuity_angle_std_rad = rd.Pos(n["continuity_angle_std_rad"], "output_error.continuity_angle_std_rad");
     if (!n["continuity_rate_std_radps"].isNone())
       o.continuity_rate_std_radps = rd.Pos(n["continuity_rate_std_radps"], "output_error.continuity_rate_std_radps");
+  }
+  if (!root["adequacy"].isNone()) {
+    const cv::FileNode n = root["adequacy"];
+    rd.Keys(n, "adequacy", {"max_whitened_rms", "max_lag1_autocorrelation", "min_validation_fit_percent",
+                            "max_readback_offset_A", "on_failure"});
+    auto& a = c.adequacy;
+    if (!n["max_whitened_rms"].isNone()) a.max_whitened_rms = rd.Pos(n["max_whitened_rms"], "adequacy.max_whitened_rms");
+    if (!n["max_lag1_autocorrelation"].isNone())
+      a.max_lag1_autocorrelation = rd.Pos(n["max_lag1_autocorrelation"], "adequacy.max_lag1_autocorrelation");
+    if (!n["min_validation_fit_percent"].isNone())
+      a.min_validation_fit_percent = rd.Num(n["min_validation_fit_percent"], "adequacy.min_validation_fit_percent");
+    if (!n["max_readback_offset_A"].isNone())
+      a.max_readback_offset_A = rd.Pos(n["max_readback_offset_A"], "adequacy.max_readback_offset_A");
+    if (!n["on_failure"].isNone())
+      a.fail_is_error = rd.OneOf(n["on_failure"], "adequacy.on_failure", {"error", "warn"}) == "error";
   }
   if (c.robust_loss != "none") c.chunk_samples = 1;  // a Ceres loss acts on a whole residual block
   if (c.parameters.empty()) rd.Fail("parameters", "no parameter listed");

@@ -109,7 +109,7 @@ json ToJson(const IdentifyResult& r) {
   j["not_identifiable"] = r.not_identifiable;
   j["directions"] = res.directions;
   json warnings = json::array();
-  for (const auto& w : r.warnings) warnings.push_back(w.message);
+  for (const auto& w : r.warnings) warnings.push_back({{"kind", w.kind}, {"message", w.message}});
   j["warnings"] = warnings;
   json corr = json::object();
   corr["names"] = res.estimated_names;

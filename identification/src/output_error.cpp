@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -113,7 +114,10 @@ SegmentModel MakeModel(const ParamTable& table, const ShootingRun& run, const Sh
 // over (x, s0); the next state enters linearly.
 class SegmentCost final : public ceres::CostFunction {
  public:
-  SegmentCost(const SegmentModel& model, Eigen::MatrixXd whitening) : model_(model), w_(std::move(whitening)) {
+  // non_finite (may be null): counts the evaluations this segment could not simulate (returned
+  // as failed, so Ceres rejects the step without a dump).
+  SegmentCost(const SegmentModel& model, Eigen::MatrixXd whitening, std::atomic<long>* non_finite = nullptr)
+      : model_(model), w_(std::move(whitening)), non_finite_(non_finite) {
     mutable_parameter_block_sizes()->push_back(model.table->num_estimated());
     mutable_parameter_block_sizes()->push_back(kStateSize);
     if (model.seg->has_next) mutable_parameter_block_sizes()->push_back(kStateSize);
@@ -152,6 +156,10 @@ class SegmentCost final : public ceres::CostFunction {
         }
       }
     }
+    if (!raw.allFinite() || (want && !J.allFinite())) {
+      if (non_finite_) non_finite_->fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
     const auto W = w_.triangularView<Eigen::Lower>();
     Eigen::Map<Eigen::VectorXd>(residuals, m) = W * raw;
     if (!want) return true;
@@ -165,6 +173,7 @@ class SegmentCost final : public ceres::CostFunction {
  private:
   SegmentModel model_;
   Eigen::MatrixXd w_;
+  std::atomic<long>* non_finite_ = nullptr;
 };
 
 std::vector<int> ConstantComponents(const ShootingRun& run, const ShootingSegment& seg) {
@@ -527,6 +536,20 @@ FitResult EstimateOutputError(const std::vector<RunLog>& logs, const RobotConfig
   std::unique_ptr<ceres::Problem> problem;
   ceres::Solver::Summary summary;
   int residuals = 0, iterations = 0;
+  // Per run: evaluations of its segments that gave non-finite values (see SegmentCost).
+  const std::unique_ptr<std::atomic<long>[]> non_finite(new std::atomic<long>[logs.size()]());
+  auto non_finite_account = [&]() {
+    std::ostringstream os;
+    long total = 0;
+    for (std::size_t i = 0; i < logs.size(); ++i) {
+      const long c = non_finite[i].load();
+      if (c == 0) continue;
+      os << (total ? ", " : "") << logs[i].path << " (" << c << ")";
+      total += c;
+    }
+    return total ? std::to_string(total) + " segment evaluations could not be simulated (non-finite), in " + os.str()
+                 : std::string();
+  };
   std::ostringstream pass_log;
   double solve_s = 0, linear_s = 0, jacobian_s = 0, residual_s = 0, initial_cost = 0;
   for (int pass = 0; pass < passes; ++pass) {
@@ -537,7 +560,8 @@ FitResult EstimateOutputError(const std::vector<RunLog>& logs, const RobotConfig
     std::vector<Eigen::MatrixXd> weights(segs.size());
     ParallelFor(segs.size(), config.solver.threads, [&](std::size_t j) { weights[j] = Whitening(Covariance(noise[j], sigma_d)); });
     for (std::size_t j = 0; j < segs.size(); ++j) {
-      ceres::CostFunction* f = new SegmentCost(models[j], std::move(weights[j]));
+      ceres::CostFunction* f =
+          new SegmentCost(models[j], std::move(weights[j]), &non_finite[static_cast<std::size_t>(segs[j].run)]);
       residuals += f->num_residuals();
       std::vector<double*> blocks = {x.data(), states[j].data()};
       if (segs[j].has_next) blocks.push_back(states[j + 1].data());
@@ -553,7 +577,9 @@ FitResult EstimateOutputError(const std::vector<RunLog>& logs, const RobotConfig
     ceres::Solver::Options o = options;
     if (pass + 1 < passes) o.max_num_iterations = std::max(1, oc.disturbance_pass_iterations);
     ceres::Solve(o, problem.get(), &summary);
-    if (!summary.IsSolutionUsable()) throw NotIdentifiable("the output-error solve failed: " + summary.message);
+    if (!summary.IsSolutionUsable())
+      throw NotIdentifiable("the output-error solve failed: " + summary.message +
+                            (non_finite_account().empty() ? "" : "; " + non_finite_account()));
     if (pass == 0) initial_cost = summary.initial_cost;
     iterations += static_cast<int>(summary.iterations.size()) - 1;
     pass_log << (pass ? ", " : "") << summary.iterations.size() - 1 << " iterations " << summary.total_time_in_seconds << " s";
@@ -682,6 +708,9 @@ FitResult EstimateOutputError(const std::vector<RunLog>& logs, const RobotConfig
      << " s, covariance " << covariance_s << " s; total "
      << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s";
   res.warnings.push_back(os.str());
+  if (!non_finite_account().empty())
+    res.warnings.push_back("non-finite evaluations: " + non_finite_account() +
+                           "; Ceres rejected those steps and the solve went on");
   return res;
 }
 

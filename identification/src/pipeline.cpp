@@ -3,10 +3,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <set>
+#include <sstream>
 
 #include "wmrid/datasets/error.hpp"
 #include "wmrid/identification/output_error.hpp"
+#include "wmrid/models/actuator.hpp"
+#include "wmrid/models/sensors.hpp"
 
 namespace wmrid::id {
 namespace {
@@ -63,6 +67,195 @@ std::vector<Agreement> CompareWithStart(const FitResult& fit, const FitResult& s
 }
 
 
+std::string Fmt(double v, int prec = 4) {
+  std::ostringstream os;
+  os << std::setprecision(prec) << v;
+  return os.str();
+}
+
+// The same data twice (a run given twice, or held out and fitted) would count as independent
+// evidence: compared by content, not by path.
+bool SameData(const RunLog& a, const RunLog& b) {
+  return a.wheel_left_rad == b.wheel_left_rad && a.wheel_right_rad == b.wheel_right_rad &&
+         a.dac_left_V == b.dac_left_V && a.dac_right_V == b.dac_right_V && a.current_left_A == b.current_left_A &&
+         a.current_right_A == b.current_right_A && a.swing_rad == b.swing_rad;
+}
+
+void CheckDistinct(const std::vector<const NamedRun*>& all) {
+  for (std::size_t i = 0; i < all.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (SameData(all[j]->log, all[i]->log))
+        throw InputError(all[i]->log.path, 0, 0, "",
+                         "the same data as " + all[j]->log.path +
+                             " (compared by content): each run counts once, as a fitted or as a held-out run");
+}
+
+// A swing column that moves by more than its quantization while no load is declared: the load's
+// reaction would be fitted as body inertia.
+void CheckLoadFlags(const std::vector<const NamedRun*>& all, const RobotConfig& ref) {
+  const double step = 1.0 / CountsPerRad(ref.sensors.swing_encoder_lines, ref.sensors.swing_gear_ratio);
+  for (const NamedRun* n : all) {
+    const RunLog& log = n->log;
+    if (log.load_present || !log.has_swing()) continue;
+    double lo = INFINITY, hi = -INFINITY;
+    for (double z : log.swing_rad)
+      if (std::isfinite(z)) lo = std::min(lo, z), hi = std::max(hi, z);
+    if (!(hi - lo > 1.5 * step)) continue;
+    throw InputError(log.path, 0, 0, "load_present",
+                     "the swing_rad column moves by " + Fmt(hi - lo) + " rad (" + Fmt((hi - lo) / step, 3) +
+                         " encoder steps) but load_present is false or missing: set load_present: true if the "
+                         "load was on the robot, or drop the swing_rad column");
+  }
+}
+
+// Samples with a DAC channel at its end code (within 1.5 LSB of the range, as the runner counts).
+std::vector<std::uint8_t> DacClamped(const RunLog& log, const RobotConfig& ref, int* count) {
+  const double range = ref.sensors.dac_range_V;
+  const double lsb = 2 * range / std::ldexp(1.0, static_cast<int>(ref.sensors.dac_bits));
+  std::vector<std::uint8_t> clamped(log.size(), 0);
+  *count = 0;
+  for (std::size_t k = 0; k < log.size() && k < log.dac_left_V.size() && k < log.dac_right_V.size(); ++k) {
+    clamped[k] = std::abs(log.dac_left_V[k]) >= range - 1.5 * lsb || std::abs(log.dac_right_V[k]) >= range - 1.5 * lsb;
+    *count += clamped[k];
+  }
+  return clamped;
+}
+
+// Equation error with the current from the DAC line: a clamped DAC sample says only that the
+// controller asked for at least the range, so the wheel rows whose current window
+// [k - s, k + s) holds one are dropped. Returns the rows dropped.
+int ExcludeClampedRows(const std::vector<std::uint8_t>& clamped, int span, ConditionedRun* c) {
+  int dropped = 0;
+  const int sp = std::max(1, span);
+  for (int k = c->first_row; k < c->end_row; ++k) {
+    auto& ok = c->wheel_ok[static_cast<std::size_t>(k)];
+    if (!ok) continue;
+    bool any = false;
+    for (int j = k - sp; j < k + sp && !any; ++j) any = clamped[static_cast<std::size_t>(j)] != 0;
+    if (any) ok = 0, ++dropped;
+  }
+  c->used_wheel -= dropped;
+  return dropped;
+}
+
+// Where both are logged, the read-back currents against the calibrated DAC line I = clamp(g V + o)
+// on the unclamped samples: a mean difference beyond both the config's tolerance and 5 of its own
+// sigma says that the calibration or the read-back is off.
+void CheckReadback(const NamedRun& n, const RobotConfig& ref, const std::vector<std::uint8_t>& clamped,
+                   const AdequacyConfig& adequacy, std::vector<Warning>* warnings) {
+  const RunLog& log = n.log;
+  if (log.current_left_A.size() != log.size() || log.dac_left_V.size() != log.size()) return;
+  const std::vector<double>* current[2] = {&log.current_left_A, &log.current_right_A};
+  const std::vector<double>* dac[2] = {&log.dac_left_V, &log.dac_right_V};
+  const char* side[2] = {"left", "right"};
+  for (int s = 0; s < 2; ++s) {
+    const DriveParams<double>& d = s == 0 ? ref.physical.left : ref.physical.right;
+    double sum = 0, sum2 = 0;
+    int rows = 0;
+    for (std::size_t k = 0; k < log.size(); ++k) {
+      if (clamped[k]) continue;
+      const double e = (*current[s])[k] - AmplifierCurrent(d, (*dac[s])[k]);
+      if (!std::isfinite(e)) continue;
+      sum += e, sum2 += e * e, ++rows;
+    }
+    if (rows < 2) continue;
+    const double mean = sum / rows, rms = std::sqrt(sum2 / rows);
+    const double sd = std::sqrt(std::max(sum2 / rows - mean * mean, 0.0));
+    if (std::abs(mean) <= adequacy.max_readback_offset_A || std::abs(mean) <= 5 * sd / std::sqrt(rows)) continue;
+    warnings->push_back({kWarningReadbackDisagrees,
+                         n.name + ", " + side[s] + " drive: the read-back current differs from the calibrated DAC line by " +
+                             Fmt(mean, 3) + " A on average (rms " + Fmt(rms, 3) + " A over " + std::to_string(rows) +
+                             " samples; tolerance " + Fmt(adequacy.max_readback_offset_A, 3) +
+                             " A): the calibration or the current read-back is off"});
+  }
+}
+
+// The estimator's remarks, by what they say.
+const char* EstimatorWarningKind(const std::string& w) {
+  if (w.find("weakly excited") != std::string::npos) return kWarningWeaklyExcited;
+  if (w.find("physical bound") != std::string::npos) return kWarningAtBound;
+  if (w.rfind("instrumental variables failed", 0) == 0) return kWarningInstrumentsFailed;
+  if (w.rfind("output-error:", 0) == 0) return kWarningOutputErrorSummary;
+  if (w.rfind("non-finite evaluations:", 0) == 0) return kWarningNonFiniteEvaluations;
+  return kWarningEstimator;
+}
+
+// An estimate on a bound of its domain, or whose sigma exceeds its magnitude, is no estimate: the
+// result is not usable. Within its sigma of a bound: usable, with a warning (one-sided interval).
+void CheckEstimates(const FitResult& fit, const RobotConfig& ref, const IdentifyConfig& cfg,
+                    std::vector<Warning>* warnings) {
+  const ParamTable table(ref.physical, cfg.parameters, cfg.distribution);
+  std::vector<std::string> fatal;
+  std::set<std::string> seen;  // a name can be both a table entry and a base combination
+  for (const auto* list : {&fit.parameters, &fit.base})
+    for (const Estimate& e : *list) {
+      if (!e.estimated || !seen.insert(e.name).second) continue;
+      bool on_bound = false;
+      for (const auto& en : table.entries()) {
+        if (en.name != e.name) continue;
+        for (const double bound : {en.domain.lower, en.domain.upper}) {
+          if (!std::isfinite(bound)) continue;
+          const double gap = std::abs(e.value - bound);
+          const std::string which = bound == en.domain.lower ? "lower" : "upper";
+          if (gap <= 1e-6 * std::max(1.0, std::abs(bound))) {
+            on_bound = true;
+            fatal.push_back(e.name + " = " + Fmt(e.value) + " is on the " + which + " bound " + Fmt(bound) +
+                            " of its domain: the data do not determine it");
+          } else if (gap < e.std) {
+            warnings->push_back({kWarningAtBound, e.name + " = " + Fmt(e.value) + " ± " + Fmt(e.std, 3) +
+                                                      " lies within its sigma of the " + which + " bound " + Fmt(bound) +
+                                                      " of its domain: its interval is one-sided"});
+          }
+        }
+      }
+      if (!on_bound && e.std > std::abs(e.value))
+        fatal.push_back(e.name + " = " + Fmt(e.value) + " ± " + Fmt(e.std, 3) +
+                        ": its sigma exceeds its magnitude, so it is not an estimate");
+    }
+  if (fatal.empty()) return;
+  std::string msg;
+  for (const auto& f : fatal) msg += (msg.empty() ? "" : "; ") + f;
+  throw NoResult(msg);
+}
+
+// The model adequacy gate (config adequacy): the whitened residuals of every fitted run near
+// white, and, where validated, every run's simulation fit above the floor.
+void CheckAdequacy(const IdentifyResult& r, const AdequacyConfig& a, std::vector<Warning>* warnings) {
+  std::vector<Warning> fails;
+  for (const RunReport& d : r.runs) {
+    for (int ch = 0; ch < 3 && d.used; ++ch) {
+      const Whiteness& w = d.whiteness[ch];
+      if (w.rows == 0) continue;
+      const std::string where = d.name + " " + kWhitenessChannelNames[ch];
+      if (w.whitened_rms > a.max_whitened_rms)
+        fails.push_back({kWarningResidualNotWhite, where + ": whitened residual rms " + Fmt(w.whitened_rms, 3) +
+                                                        " above adequacy.max_whitened_rms " + Fmt(a.max_whitened_rms, 3)});
+      if (std::abs(w.lags[0]) > a.max_lag1_autocorrelation)
+        fails.push_back({kWarningResidualNotWhite, where + ": lag-1 autocorrelation " + Fmt(w.lags[0], 3) +
+                                                        " beyond adequacy.max_lag1_autocorrelation " +
+                                                        Fmt(a.max_lag1_autocorrelation, 3)});
+    }
+    for (int ch = 0; ch < 3 && d.validated; ++ch) {
+      const double f = d.identified.fit_percent[ch];
+      if (std::isfinite(f) && f < a.min_validation_fit_percent)
+        fails.push_back({kWarningPoorValidationFit,
+                         d.name + " " + kFitChannelNames[ch] + ": validation fit " + Fmt(f, 3) +
+                             " % below adequacy.min_validation_fit_percent " + Fmt(a.min_validation_fit_percent, 3) +
+                             " %"});
+    }
+  }
+  if (fails.empty()) return;
+  if (!a.fail_is_error) {
+    warnings->insert(warnings->end(), fails.begin(), fails.end());
+    return;
+  }
+  std::string msg = "the model does not fit these data (adequacy gate; adequacy.on_failure: warn reports instead): ";
+  constexpr std::size_t kShown = 4;
+  for (std::size_t i = 0; i < std::min(fails.size(), kShown); ++i) msg += (i ? "; " : "") + fails[i].message;
+  if (fails.size() > kShown) msg += "; and " + std::to_string(fails.size() - kShown) + " more";
+  throw NoResult(msg);
+}
+
 }  // namespace
 
 void CheckConfig(const RobotConfig& reference, const IdentifyConfig& config, Method method,
@@ -95,11 +288,29 @@ IdentifyResult Identify(const IdentifyRequest& rq) {
   r.fitted_runs = static_cast<int>(rq.runs.size());
   r.held_out_runs = static_cast<int>(rq.hold_out.size());
 
+  std::vector<const NamedRun*> all;
   std::vector<RunLog> used_logs, held_logs;
-  for (const auto& n : rq.runs) used_logs.push_back(n.log);
-  for (const auto& n : rq.hold_out) held_logs.push_back(n.log);
+  for (const auto& n : rq.runs) used_logs.push_back(n.log), all.push_back(&n);
+  for (const auto& n : rq.hold_out) held_logs.push_back(n.log), all.push_back(&n);
+  CheckDistinct(all);
+  CheckLoadFlags(all, rq.reference);
   r.conditioned = ConditionRuns(used_logs, rq.reference, cfg);
   (void)ConditionRuns(held_logs, rq.reference, cfg);  // the same checks (robot, period, length) on held-out runs
+  std::vector<Warning> input_warnings;
+  for (std::size_t i = 0; i < rq.runs.size(); ++i) {
+    int clamped_samples = 0;
+    const auto clamped = DacClamped(rq.runs[i].log, rq.reference, &clamped_samples);
+    CheckReadback(rq.runs[i], rq.reference, clamped, cfg.adequacy, &input_warnings);
+    if (clamped_samples == 0 || cfg.current != CurrentSource::kDac) continue;
+    const int dropped = ExcludeClampedRows(clamped, cfg.wheel_difference_span, &r.conditioned[i]);
+    input_warnings.push_back(
+        {kWarningDacClamped,
+         rq.runs[i].name + ": " + std::to_string(clamped_samples) + " of " + std::to_string(rq.runs[i].log.size()) +
+             " samples have a DAC channel at its end code (the current is not known there); " +
+             (output_error ? "the output error simulates through them, the equation-error start dropped "
+                           : "the equation error dropped ") +
+             std::to_string(dropped) + " wheel rows that use them"});
+  }
 
   // The output error starts from the equation-error estimate (its not-identifiable parameters stay
   // fixed) and refines it; `start` is reported next to it.
@@ -118,7 +329,9 @@ IdentifyResult Identify(const IdentifyRequest& rq) {
   for (const auto& n : r.fit.not_identifiable)
     if (std::find(r.not_identifiable.begin(), r.not_identifiable.end(), n) == r.not_identifiable.end())
       r.not_identifiable.push_back(n);
-  for (const auto& w : r.fit.warnings) r.warnings.push_back({kWarningEstimator, w});
+  for (const auto& w : r.fit.warnings) r.warnings.push_back({EstimatorWarningKind(w), w});
+  r.warnings.insert(r.warnings.end(), input_warnings.begin(), input_warnings.end());
+  CheckEstimates(r.fit, rq.reference, cfg, &r.warnings);
 
   // Per run: the rows used, the swing offset (the equation error's, which the output error holds:
   // the sensor's, the same for both parameter sets; none for held-out runs), the residual
@@ -152,6 +365,7 @@ IdentifyResult Identify(const IdentifyRequest& rq) {
   };
   for (std::size_t i = 0; i < rq.runs.size(); ++i) add_run(rq.runs[i], true, static_cast<int>(i));
   for (std::size_t i = 0; i < rq.hold_out.size(); ++i) add_run(rq.hold_out[i], false, static_cast<int>(i));
+  CheckAdequacy(r, cfg.adequacy, &r.warnings);
   return r;
 }
 

@@ -48,7 +48,7 @@ void Identifiability(const IdentifyResult& r, std::ostream& tx) {
   if (r.not_identifiable.empty()) tx << "  every estimated parameter is determined by these runs\n";
   for (const auto& n : r.not_identifiable) tx << "  not identifiable from these runs: " << n << "\n";
   for (const auto& d : r.fit.directions) tx << "  weak direction: " << d << "\n";
-  for (const auto& w : r.warnings) tx << "  warning: " << w.message << "\n";
+  for (const auto& w : r.warnings) tx << "  warning (" << w.kind << "): " << w.message << "\n";
   if (r.has_start) {
     tx << "\nagreement with the equation-error start (difference in the combined σ of both methods):\n";
     for (const auto& a : r.agreement)

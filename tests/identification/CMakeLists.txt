@@ -15,3 +15,8 @@ wmrid_test(test_identify_golden
     test_golden.cpp
   DEPS nlohmann_json::nlohmann_json)
 add_dependencies(test_identify_golden wmrid)
+wmrid_test(test_identify_verdicts
+  SOURCES
+    test_verdicts.cpp
+  DEPS wmrid::control wmrid::datasets nlohmann_json::nlohmann_json)
+add_dependencies(test_identify_verdicts wmrid)

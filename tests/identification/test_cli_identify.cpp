@@ -209,11 +209,22 @@ TEST_F(CliIdentify, BadInputExit2NamesFileAndWritesNothing) {
 
 TEST_F(CliIdentify, ReadbackCurrentIsSaid) {
   const fs::path d = ScratchDir("identify_rb");
-  const auto r = RunWmrid(Base() + " --log " + F("runs/SL_2.csv") + " --log " + F("runs/LC_2.csv") +
-                          " --current readback --out " + (d / "id.json").string());
+  const auto r = RunWmrid(Base() + " --log-dir " + F("runs") + " --current readback --out " + (d / "id.json").string());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("current input: amplifier read-back"), std::string::npos) << r.out;
   EXPECT_NO_THROW(ReadParams((d / "id.json").string()));
+}
+
+// Without the swing release the load mass is barely determined (read-back current: 219 +- 328 kg,
+// truth 20, where it used to be reported with exit 0): a sigma above the value is no estimate.
+TEST_F(CliIdentify, ALoadMassWithoutTheSwingRunIsNoResult) {
+  const fs::path d = ScratchDir("identify_rb_noswing");
+  const auto r = RunWmrid(Base() + " --log " + F("runs/SL_2.csv") + " --log " + F("runs/LC_2.csv") +
+                          " --current readback --out " + (d / "id.json").string());
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find("load.mass_kg = "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("its sigma exceeds its magnitude, so it is not an estimate"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "id.json"));
 }
 
 // --method output-error (multiple shooting from the equation-error estimate): the same outputs as

@@ -271,6 +271,11 @@ TEST(IdentifyConfig, ShippedDefaultEqualsBuiltIn) {
   EXPECT_EQ(c.swing_quantization_covariance, d.swing_quantization_covariance);
   EXPECT_EQ(c.swing_offset, d.swing_offset);
   EXPECT_EQ(c.chunk_samples, d.chunk_samples);
+  EXPECT_EQ(c.adequacy.max_whitened_rms, d.adequacy.max_whitened_rms);
+  EXPECT_EQ(c.adequacy.max_lag1_autocorrelation, d.adequacy.max_lag1_autocorrelation);
+  EXPECT_EQ(c.adequacy.min_validation_fit_percent, d.adequacy.min_validation_fit_percent);
+  EXPECT_EQ(c.adequacy.max_readback_offset_A, d.adequacy.max_readback_offset_A);
+  EXPECT_EQ(c.adequacy.fail_is_error, d.adequacy.fail_is_error);
 }
 
 // A config file of `body` (after the YAML header) in the test's temporary folder; its path.
@@ -278,6 +283,28 @@ std::string TempConfig(const std::string& name, const std::string& body) {
   const std::string path = ::testing::TempDir() + "/" + name;
   std::ofstream(path) << "%YAML:1.0\n---\n" << body;
   return path;
+}
+
+// The adequacy key: thresholds read, a bad value named by its dotted key.
+TEST(IdentifyConfig, AdequacyIsReadAndBadValuesNamed) {
+  const IdentifyConfig c = ReadIdentifyConfig(TempConfig(
+      "adequacy.yaml", "adequacy: { max_whitened_rms: 3.5, min_validation_fit_percent: -50, on_failure: warn }\n"));
+  EXPECT_EQ(c.adequacy.max_whitened_rms, 3.5);
+  EXPECT_EQ(c.adequacy.min_validation_fit_percent, -50);
+  EXPECT_FALSE(c.adequacy.fail_is_error);
+  EXPECT_EQ(c.adequacy.max_lag1_autocorrelation, DefaultConfig().adequacy.max_lag1_autocorrelation);
+  try {
+    ReadIdentifyConfig(TempConfig("adequacy_bad.yaml", "adequacy: { on_failure: ignore }\n"));
+    ADD_FAILURE() << "accepted on_failure: ignore";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key, "adequacy.on_failure") << e.what();
+  }
+  try {
+    ReadIdentifyConfig(TempConfig("adequacy_neg.yaml", "adequacy: { max_whitened_rms: -1 }\n"));
+    ADD_FAILURE() << "accepted max_whitened_rms: -1";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key, "adequacy.max_whitened_rms") << e.what();
+  }
 }
 
 // The instruments key: "none" gives least squares alone, and the report says which estimator ran.

@@ -164,6 +164,22 @@ struct OutputErrorConfig {
 // wheel rows themselves).
 enum class Instruments { kNone, kReference };
 
+// The verdict's thresholds (pipeline.hpp's Identify; config key adequacy). A fitted run whose
+// whitened residuals have an rms above max_whitened_rms or a lag-1 autocorrelation beyond
+// +-max_lag1_autocorrelation, or a validated run whose simulation fit falls below
+// min_validation_fit_percent on a channel, fails the model adequacy gate: no usable result
+// (fail_is_error, on_failure: error) or warnings (on_failure: warn). The shipped runs give rms
+// 0.83-1.11 and lag 1 within +-0.48, wheel fits near 99 % and swing fits 57-77 %. Read-back
+// currents whose mean differs from the calibrated DAC line by more than max_readback_offset_A
+// (and 5 of its sigma) are warned.
+struct AdequacyConfig {
+  double max_whitened_rms = 2.0;
+  double max_lag1_autocorrelation = 0.6;
+  double min_validation_fit_percent = 0.0;
+  double max_readback_offset_A = 0.05;
+  bool fail_is_error = true;
+};
+
 struct IdentifyConfig {
   std::vector<ParamSpec> parameters;
   Distribution distribution = Distribution::kScale;
@@ -192,6 +208,7 @@ struct IdentifyConfig {
   int instrument_iterations = 20;          // chord steps of the instrumental-variables refinement (at most)
   SolverConfig solver;
   OutputErrorConfig output_error;          // output_error.hpp
+  AdequacyConfig adequacy;
 };
 
 // The default: the identifiable set of DESIGN.md §3 (datasets/concic3/identify.yaml says the same).

@@ -23,9 +23,31 @@ struct NoResult : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Warning kinds (the JSON's warnings[].kind).
-// The estimator's own remark.
+// Warning kinds (an API: the JSON's warnings[].kind), each with its meaning. What is not usable
+// is no warning but NoResult: an estimate on a bound of its domain, a sigma above an estimate's
+// magnitude, a failed adequacy gate (unless adequacy.on_failure: warn).
+// A parameter's relative sigma is above identifiability.weak_relative_std (still estimated).
+inline constexpr const char* kWarningWeaklyExcited = "weakly_excited";
+// An estimate lies within its sigma of a bound of its domain (its interval is one-sided), or the
+// load mass sits on its physical bound F^2 / J.
+inline constexpr const char* kWarningAtBound = "at_bound";
+// The instrumental-variables refinement failed: the least-squares estimate is reported.
+inline constexpr const char* kWarningInstrumentsFailed = "instruments_failed";
+// The output error's account of its segments, noise passes and timings.
+inline constexpr const char* kWarningOutputErrorSummary = "output_error_summary";
+// The output error met segments it could not simulate (non-finite values), counted per run;
+// Ceres rejected those steps. A solve that cannot go on is NoResult naming the runs.
+inline constexpr const char* kWarningNonFiniteEvaluations = "non_finite_evaluations";
+// Any other remark of an estimator.
 inline constexpr const char* kWarningEstimator = "estimator";
+// adequacy.on_failure: warn: a fitted run's whitened residuals fail the gate (rms or lag 1).
+inline constexpr const char* kWarningResidualNotWhite = "residual_not_white";
+// adequacy.on_failure: warn: a validated run's simulation fit is below the gate.
+inline constexpr const char* kWarningPoorValidationFit = "poor_validation_fit";
+// Logged read-back currents differ from the calibrated DAC line (I = clamp(g V + o)) on average.
+inline constexpr const char* kWarningReadbackDisagrees = "readback_disagrees_with_dac";
+// Samples with a DAC channel at its end code; the equation error drops the rows that use them.
+inline constexpr const char* kWarningDacClamped = "dac_clamped";
 
 struct Warning {
   std::string kind;     // one of kWarning* above

@@ -45,6 +45,11 @@ swing_offset: per_run
 # none | huber | cauchy (scale in whitened units)
 robust_loss: { type: none, scale: 3.0 }
 identifiability: { max_relative_std: 0.10, weak_relative_std: 0.03 }
+# The verdict: a fitted run's whitened residual rms above max_whitened_rms or lag-1 autocorrelation
+# beyond +-max_lag1_autocorrelation, or a validated channel's fit below min_validation_fit_percent,
+# fails the model adequacy gate: exit 3 (on_failure: error) or warnings (warn). A mean read-back
+# current off the calibrated DAC line by more than max_readback_offset_A (and 5 of its sigma) is warned.
+adequacy: { max_whitened_rms: 2.0, max_lag1_autocorrelation: 0.6, min_validation_fit_percent: 0, max_readback_offset_A: 0.05, on_failure: error }
 chunk_samples: 50
 # dense_normal_cholesky: the normal equations of the 8 columns (Ceres's choice for many rows and few
 # parameters; the same estimates as dense_qr to 9 digits, 1-hour log 3.6 s against 4.1 s)
