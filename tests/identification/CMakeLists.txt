@@ -13,7 +13,7 @@ add_dependencies(test_cli_identify wmrid)
 wmrid_test(test_identify_golden
   SOURCES
     test_golden.cpp
-  DEPS nlohmann_json::nlohmann_json)
+  DEPS wmrid::identification wmrid::datasets nlohmann_json::nlohmann_json)
 add_dependencies(test_identify_golden wmrid)
 wmrid_test(test_identify_verdicts
   SOURCES

@@ -14,6 +14,10 @@
 #include <vector>
 
 #include "../apps/cli_util.hpp"
+#include "wmrid/datasets/params_io.hpp"
+#include "wmrid/datasets/run_log.hpp"
+#include "wmrid/identification/json.hpp"
+#include "wmrid/identification/pipeline.hpp"
 
 namespace wmrid {
 namespace {
@@ -214,6 +218,29 @@ TEST_F(IdentifyGolden, WithoutValidateTheFitsAreLeftOut) {
   CompareJson(want, nlohmann::json::parse(ReplaceAll(got.dump(), w, "@W@")), "", &diffs);
   EXPECT_TRUE(diffs.empty()) << diffs.size() << " differences, first: " << (diffs.empty() ? "" : diffs[0]);
   EXPECT_NE(r.err.find("validation: not run"), std::string::npos) << r.err;
+}
+
+// The library entry point called in-process, as a program of one's own would: the same result as
+// the command line (its JSON less the parameter file's path), and the text report from the struct.
+TEST_F(IdentifyGolden, TheLibraryCallGivesTheCommandLinesResult) {
+  const std::string w = dir_->string();
+  id::IdentifyRequest rq;
+  rq.reference = ReadParams("datasets/concic3/nominal.yaml");
+  ApplyParamOverlay(w + "/cal.yaml", rq.reference);
+  rq.config = id::DefaultConfig();
+  rq.validate = true;
+  for (const char* run : {"SL_2_FF", "LC_2_FF", "swing_release"})
+    rq.runs.push_back({run, ReadRunLog(std::string("datasets/concic3/runs/") + run + ".csv")});
+  const id::IdentifyResult result = id::Identify(rq);
+  nlohmann::json library = nlohmann::json::parse(id::ToJson(result).dump());
+  nlohmann::json cli = nlohmann::json::parse(Slurp(std::string(kGolden) + "/report.json"));
+  cli.erase("out");
+  std::vector<std::string> diffs;
+  CompareJson(cli, library, "", &diffs);
+  std::string all;
+  for (const auto& d : diffs) all += "  " + d + "\n";
+  EXPECT_TRUE(diffs.empty()) << all;
+  EXPECT_NE(id::TextReport(result).find("equation error over 3 run(s)"), std::string::npos);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shipped, IdentifyGolden, ::testing::ValuesIn(Cases()),
