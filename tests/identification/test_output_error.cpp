@@ -114,6 +114,31 @@ const ShootingSegment* MovingLoadSegmentWithSuccessor(const std::vector<Shooting
   return nullptr;
 }
 
+// A segment the model cannot simulate (here: a non-finite effective mass) is a failed evaluation,
+// with and without Jacobians, so that Ceres rejects the step quietly instead of dumping the
+// residual block; the estimator counts these per run (warning non_finite_evaluations).
+TEST(OutputError, ANonFiniteSegmentIsAFailedEvaluation) {
+  const auto& f = Runs();
+  const IdentifyConfig cfg = DefaultConfig();
+  const ParamTable table(f.nominal.physical, cfg.parameters, cfg.distribution);
+  const auto segs = MakeSegments(f.logs, f.nominal, cfg);
+  const ShootingSegment* seg = MovingLoadSegmentWithSuccessor(segs, f.logs);
+  ASSERT_NE(seg, nullptr);
+  const ShootingRun run = MakeShootingRun(f.logs[static_cast<std::size_t>(seg->run)], f.nominal, cfg);
+  std::vector<double> x = table.InitialValues();
+  const auto s0 = InitialSegmentState(run, *seg, table.Make<double>(x.data(), true));
+  std::vector<double> a(s0.data(), s0.data() + 6), b = a;
+  std::unique_ptr<ceres::CostFunction> cost(MakeOutputErrorCost(&table, &run, seg, &cfg.output_error));
+  const double* blocks[3] = {x.data(), a.data(), b.data()};
+  std::vector<double> r(static_cast<std::size_t>(cost->num_residuals()));
+  ASSERT_TRUE(cost->Evaluate(blocks, r.data(), nullptr));
+  x[0] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(cost->Evaluate(blocks, r.data(), nullptr));
+  std::vector<double> j0(r.size() * x.size()), j1(r.size() * 6), j2(r.size() * 6);
+  double* jac[3] = {j0.data(), j1.data(), j2.data()};
+  EXPECT_FALSE(cost->Evaluate(blocks, r.data(), jac));
+}
+
 // The cost's Jacobians (forward-mode Jets over the parameters and the initial state, the next
 // state's analytic) against central differences of the double evaluation (h = 1e-7 max(|v|, 1e-2)),
 // for a moving segment with a successor on a run with the load (every term of the model), with the
