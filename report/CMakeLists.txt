@@ -6,5 +6,6 @@ wmrid_layer(NAME report
     src/html.cpp
     src/calibration_figures.cpp
     src/compare_figures.cpp
+    src/identification_plots.cpp
   DEPS wmrid::calibration wmrid::control opencv_core
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)

@@ -11,7 +11,8 @@
 #   models:         (none)                     third party: Eigen, Boost headers
 #   datasets:       models                     + OpenCV core (cv::FileStorage), sqlite3, zstd, lz4
 #   calibration:    models datasets            + Ceres
-#   identification: models datasets            + Ceres
+#   identification: models datasets            + Ceres; OpenCV core's cv::FileNode only, for the
+#                   config reader that parses through datasets/structured_file.hpp
 #   control:        models datasets            (no Ceres, no OpenCV)
 #   report:         models datasets calibration identification control   + OpenCV core, imgproc,
 #                   imgcodecs (report draws the results the other layers hand it)
@@ -32,7 +33,7 @@ declare -A banned_headers=(
   [models]='^(ceres/|opencv2/|CLI/|nlohmann/|sqlite3|zstd|lz4)'
   [datasets]='^(ceres/|opencv2/(imgproc|imgcodecs|highgui)|CLI/)'
   [calibration]='^(opencv2/|CLI/)'
-  [identification]='^(opencv2/|CLI/)'
+  [identification]='^(opencv2/(imgproc|imgcodecs|highgui|[a-bd-z])|CLI/)'
   [control]='^(ceres/|opencv2/|CLI/)'
   [report]='^(ceres/|CLI/)'
 )

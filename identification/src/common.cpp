@@ -13,14 +13,11 @@
 
 namespace wmrid::id::detail {
 
+// Ceres's own parser (case-insensitive, its names): the config reader allows only the listed ones.
 ceres::LinearSolverType ParseLinearSolver(const std::string& name) {
-  if (name == "dense_qr") return ceres::DENSE_QR;
-  if (name == "dense_normal_cholesky") return ceres::DENSE_NORMAL_CHOLESKY;
-  if (name == "dense_schur") return ceres::DENSE_SCHUR;
-  if (name == "sparse_schur") return ceres::SPARSE_SCHUR;
-  if (name == "sparse_normal_cholesky") return ceres::SPARSE_NORMAL_CHOLESKY;
-  if (name == "iterative_schur") return ceres::ITERATIVE_SCHUR;
-  throw std::invalid_argument("unknown linear solver '" + name + "'");
+  ceres::LinearSolverType type;
+  if (!ceres::StringToLinearSolverType(name, &type)) throw std::invalid_argument("unknown linear solver '" + name + "'");
+  return type;
 }
 
 std::string LinearSolverName(ceres::LinearSolverType t) { return ceres::LinearSolverTypeToString(t); }
@@ -490,7 +487,7 @@ Eigen::VectorXd Gradient(const ParamTable& t, const std::vector<double>& x, cons
 
 void AssembleEstimates(const ParamTable& table, const std::vector<double>& x, const Eigen::MatrixXd& cov,
                        const RobotConfig& reference, const IdentifyConfig& config,
-                       const std::vector<std::string>& dropped, IdentifyResult* r) {
+                       const std::vector<std::string>& dropped, FitResult* r) {
   auto is_dropped = [&dropped](const std::string& n) { return std::find(dropped.begin(), dropped.end(), n) != dropped.end(); };
   r->parameters.clear();
   r->estimated_names.clear();
@@ -589,7 +586,7 @@ void AssembleEstimates(const ParamTable& table, const std::vector<double>& x, co
     }
 }
 
-void FillSolverReport(const ceres::Solver::Summary& s, const std::string& method, IdentifyResult* r) {
+void FillSolverReport(const ceres::Solver::Summary& s, const std::string& method, FitResult* r) {
   r->solver.method = method;
   r->solver.linear_solver = ceres::LinearSolverTypeToString(s.linear_solver_type_used);
   r->solver.termination = ceres::TerminationTypeToString(s.termination_type);

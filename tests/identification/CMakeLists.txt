@@ -10,3 +10,13 @@ wmrid_test(test_cli_identify
     test_cli_identify.cpp
   DEPS wmrid::identification wmrid::control wmrid::datasets)
 add_dependencies(test_cli_identify wmrid)
+wmrid_test(test_identify_golden
+  SOURCES
+    test_golden.cpp
+  DEPS wmrid::identification wmrid::datasets nlohmann_json::nlohmann_json)
+add_dependencies(test_identify_golden wmrid)
+wmrid_test(test_identify_verdicts
+  SOURCES
+    test_verdicts.cpp
+  DEPS wmrid::control wmrid::datasets nlohmann_json::nlohmann_json)
+add_dependencies(test_identify_verdicts wmrid)

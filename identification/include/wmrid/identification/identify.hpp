@@ -164,6 +164,22 @@ struct OutputErrorConfig {
 // wheel rows themselves).
 enum class Instruments { kNone, kReference };
 
+// The verdict's thresholds (pipeline.hpp's Identify; config key adequacy). A fitted run whose
+// whitened residuals have an rms above max_whitened_rms or a lag-1 autocorrelation beyond
+// +-max_lag1_autocorrelation, or a validated run whose simulation fit falls below
+// min_validation_fit_percent on a channel, fails the model adequacy gate: no usable result
+// (fail_is_error, on_failure: error) or warnings (on_failure: warn). The shipped runs give rms
+// 0.83-1.11 and lag 1 within +-0.48, wheel fits near 99 % and swing fits 57-77 %. Read-back
+// currents whose mean differs from the calibrated DAC line by more than max_readback_offset_A
+// (and 5 of its sigma) are warned.
+struct AdequacyConfig {
+  double max_whitened_rms = 2.0;
+  double max_lag1_autocorrelation = 0.6;
+  double min_validation_fit_percent = 0.0;
+  double max_readback_offset_A = 0.05;
+  bool fail_is_error = true;
+};
+
 struct IdentifyConfig {
   std::vector<ParamSpec> parameters;
   Distribution distribution = Distribution::kScale;
@@ -192,6 +208,7 @@ struct IdentifyConfig {
   int instrument_iterations = 20;          // chord steps of the instrumental-variables refinement (at most)
   SolverConfig solver;
   OutputErrorConfig output_error;          // output_error.hpp
+  AdequacyConfig adequacy;
 };
 
 // The default: the identifiable set of DESIGN.md §3 (datasets/concic3/identify.yaml says the same).
@@ -275,7 +292,9 @@ struct SolverReport {
   bool usable = false;
 };
 
-struct IdentifyResult {
+// One estimator's result (EstimateEquationError, EstimateOutputError); pipeline.hpp's Identify
+// wraps it with the per-run reports and the verdict.
+struct FitResult {
   Method method = Method::kEquationError;
   CurrentSource current = CurrentSource::kDac;
   std::vector<Estimate> parameters;          // table entries
@@ -302,12 +321,12 @@ struct IdentifyResult {
 struct NotIdentifiable : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
-IdentifyResult EstimateEquationError(const std::vector<ConditionedRun>& runs, const RobotConfig& reference,
+FitResult EstimateEquationError(const std::vector<ConditionedRun>& runs, const RobotConfig& reference,
                                      const IdentifyConfig& config);
 
-// Validation by simulation: the plant (models/plant.hpp through RunClosedLoop with a
-// ReplayController) under the run's logged DAC commands from its logged initial state (wheel and
-// swing angles at the first row, rates from the first difference), without floor disturbance, so
+// Validation by simulation: the plant (models/plant.hpp) under the run's logged DAC commands from
+// its logged initial state (wheel and swing angles at the first row, rates from the first
+// difference), without floor disturbance, so
 // the prediction is the model's alone. Fit per channel as MATLAB's `compare` computes it:
 //   fit % = 100 (1 - ||y - y_hat|| / ||y - mean(y)||)
 // on the wheel angles and the swing angle (NaN where a channel is absent or constant).
