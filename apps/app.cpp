@@ -9,7 +9,8 @@ namespace wmrid::app {
 void AddAllCommands(CLI::App& app) {
   app.require_subcommand(1);
   for (auto add : {&AddDemoCommand, &AddSimulateCommand, &AddCalibrateCommand, &AddTrajectoryCommand,
-                   &AddRunCommand, &AddScoreCommand, &AddIdentifyCommand, &AddCompareCommand}) {
+                   &AddRunCommand, &AddScoreCommand, &AddIdentifyCommand, &AddCompareCommand,
+                   &AddImportCommand}) {
     add(app);
   }
 }

@@ -140,6 +140,7 @@ void AddTrajectoryCommand(CLI::App& app); // cmd_trajectory.cpp
 void AddRunCommand(CLI::App& app);        // cmd_run.cpp
 void AddScoreCommand(CLI::App& app);      // cmd_score.cpp
 void AddIdentifyCommand(CLI::App& app);   // cmd_identify.cpp
+void AddImportCommand(CLI::App& app);     // cmd_import.cpp
 
 
 // Registers every subcommand on `app`.

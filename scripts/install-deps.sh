@@ -9,6 +9,7 @@ packages=(
   libopencv-dev libcli11-dev libboost-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev
+  libsqlite3-dev libzstd-dev liblz4-dev
 )
 
 missing=()

@@ -11,11 +11,25 @@
 namespace wmrid {
 namespace {
 
-const char* const kRequired[] = {"t_s",        "wheel_left_rad",  "wheel_right_rad", "dac_left_V",
-                                 "dac_right_V", "current_left_A", "current_right_A"};
+const char* const kRequired[] = {"t_s", "wheel_left_rad", "wheel_right_rad", "current_left_A", "current_right_A"};
+const char* const kDac[] = {"dac_left_V", "dac_right_V"};
 const char* const kDesired[] = {"s_d_m", "psi_d_rad", "u1_d_mps", "u6_d_radps"};
 const char* const kReserved[] = {"format", "robot", "trajectory", "controller", "control_period_s",
                                  "seed", "synthetic", "load_present"};
+
+// The columns with a field of their own in RunLog.
+bool IsStandardColumn(const std::string& name) {
+  for (const char* c : kRequired) {
+    if (name == c) return true;
+  }
+  for (const char* c : kDac) {
+    if (name == c) return true;
+  }
+  for (const char* c : kDesired) {
+    if (name == c) return true;
+  }
+  return name == "swing_rad";
+}
 
 bool IsReserved(const std::string& key) {
   for (const char* k : kReserved) {
@@ -29,11 +43,13 @@ std::vector<std::pair<const char*, const std::vector<double>*>> Columns(const Ru
   std::vector<std::pair<const char*, const std::vector<double>*>> c = {
       {"t_s", &log.t_s},
       {"wheel_left_rad", &log.wheel_left_rad},
-      {"wheel_right_rad", &log.wheel_right_rad},
-      {"dac_left_V", &log.dac_left_V},
-      {"dac_right_V", &log.dac_right_V},
-      {"current_left_A", &log.current_left_A},
-      {"current_right_A", &log.current_right_A}};
+      {"wheel_right_rad", &log.wheel_right_rad}};
+  if (log.has_dac()) {
+    c.emplace_back("dac_left_V", &log.dac_left_V);
+    c.emplace_back("dac_right_V", &log.dac_right_V);
+  }
+  c.emplace_back("current_left_A", &log.current_left_A);
+  c.emplace_back("current_right_A", &log.current_right_A);
   if (!log.swing_rad.empty()) c.emplace_back("swing_rad", &log.swing_rad);
   if (!log.s_d_m.empty()) {
     c.emplace_back("s_d_m", &log.s_d_m);
@@ -41,10 +57,25 @@ std::vector<std::pair<const char*, const std::vector<double>*>> Columns(const Ru
     c.emplace_back("u1_d_mps", &log.u1_d_mps);
     c.emplace_back("u6_d_radps", &log.u6_d_radps);
   }
+  for (const auto& [name, values] : log.extra_columns) c.emplace_back(name.c_str(), &values);
   return c;
 }
 
 }  // namespace
+
+const std::vector<double>* RunLog::Extra(const std::string& name) const {
+  for (const auto& [n, values] : extra_columns) {
+    if (n == name) return &values;
+  }
+  return nullptr;
+}
+
+void RequireDac(const RunLog& log, const std::string& what) {
+  if (log.has_dac()) return;
+  throw InputError(log.path, 0, 0, "dac_left_V",
+                   "the log is current-only (no dac_left_V, dac_right_V columns), but " + what +
+                       " needs the commanded voltages; use the logged currents instead (current: readback)");
+}
 
 RunLog ReadRunLog(const std::string& path) {
   CsvReadOptions options;
@@ -99,6 +130,12 @@ RunLog ReadRunLog(const std::string& path) {
       missing += (missing.empty() ? "'" : ", '") + std::string(d) + "'";
     }
   }
+  const bool dac_l = t.Has(kDac[0]), dac_r = t.Has(kDac[1]);
+  if (dac_l != dac_r) {
+    throw InputError(path, t.header_line, 0, "",
+                     std::string("missing required column '") + kDac[dac_l ? 1 : 0] +
+                         "' (the DAC columns are both present or both absent)");
+  }
   if (desired != 0 && desired != 4) {
     throw InputError(path, t.header_line, 0, "",
                      "desired trajectory columns must be all four or none: missing " + missing);
@@ -112,8 +149,10 @@ RunLog ReadRunLog(const std::string& path) {
   log.t_s = t.Column("t_s");
   log.wheel_left_rad = t.Column("wheel_left_rad");
   log.wheel_right_rad = t.Column("wheel_right_rad");
-  log.dac_left_V = t.Column("dac_left_V");
-  log.dac_right_V = t.Column("dac_right_V");
+  if (dac_l) {
+    log.dac_left_V = t.Column("dac_left_V");
+    log.dac_right_V = t.Column("dac_right_V");
+  }
   log.current_left_A = t.Column("current_left_A");
   log.current_right_A = t.Column("current_right_A");
   if (t.Has("swing_rad")) log.swing_rad = t.Column("swing_rad");
@@ -122,6 +161,9 @@ RunLog ReadRunLog(const std::string& path) {
     log.psi_d_rad = t.Column("psi_d_rad");
     log.u1_d_mps = t.Column("u1_d_mps");
     log.u6_d_radps = t.Column("u6_d_radps");
+  }
+  for (const auto& name : t.header) {
+    if (!IsStandardColumn(name)) log.extra_columns.emplace_back(name, t.Column(name));
   }
 
   const double T = log.control_period_s;
@@ -148,6 +190,14 @@ std::string FormatRunLog(const RunLog& log) {
   const bool d0 = log.s_d_m.empty(), d1 = log.psi_d_rad.empty(), d2 = log.u1_d_mps.empty(), d3 = log.u6_d_radps.empty();
   if (!(d0 == d1 && d1 == d2 && d2 == d3)) {
     throw std::invalid_argument("FormatRunLog: desired trajectory columns must be all four or none");
+  }
+  if (log.dac_left_V.empty() != log.dac_right_V.empty()) {
+    throw std::invalid_argument("FormatRunLog: the DAC columns must be both present or both absent");
+  }
+  for (const auto& kv : log.extra_columns) {
+    if (IsStandardColumn(kv.first)) {
+      throw std::invalid_argument("FormatRunLog: extra column '" + kv.first + "' has a standard column's name");
+    }
   }
   if (!std::isfinite(log.control_period_s) || !(log.control_period_s > 0)) {
     throw std::invalid_argument("FormatRunLog: control_period_s must be positive");

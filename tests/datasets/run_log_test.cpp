@@ -229,5 +229,73 @@ TEST(RunLog, FormatRejectsInconsistentLogs) {
   EXPECT_THROW(FormatRunLog(d), std::invalid_argument);
 }
 
+TEST(RunLog, CurrentOnlyAndHandDriven) {
+  ScratchDir dir;
+  // A real robot's log: no DAC columns, no desired trajectory, IMU columns by name.
+  const std::string text =
+      "# format: wmrid-run-log 1\n# control_period_s: 0.5\n"
+      "t_s,wheel_left_rad,wheel_right_rad,current_left_A,current_right_A,imu_yaw_rate_radps,imu_accel_forward_mps2\n"
+      "0,0,0,0.59,0.6,0.01,-0.2\n0.5,0.1,0.2,1.5,1.4,0.02,0.3\n1,0.3,0.4,2,1.9,-0.03,0.125\n";
+  const std::string p = dir.Write("real.csv", text);
+  const RunLog log = ReadRunLog(p);
+  EXPECT_FALSE(log.has_dac());
+  EXPECT_TRUE(log.dac_left_V.empty());
+  EXPECT_TRUE(log.dac_right_V.empty());
+  EXPECT_FALSE(log.has_desired());
+  ASSERT_EQ(log.extra_columns.size(), 2u);
+  EXPECT_EQ(log.extra_columns[0].first, "imu_yaw_rate_radps");
+  ASSERT_NE(log.Extra("imu_accel_forward_mps2"), nullptr);
+  EXPECT_EQ((*log.Extra("imu_accel_forward_mps2"))[2], 0.125);
+  EXPECT_EQ(log.Extra("imu_yaw_rate_radps")->at(2), -0.03);
+  EXPECT_EQ(log.Extra("wheel_left_rad"), nullptr);  // standard columns are fields, not extras
+  EXPECT_EQ(log.Extra("imu_pitch_rate_radps"), nullptr);
+  // Written back in the same column order, byte for byte.
+  EXPECT_EQ(FormatRunLog(log), "# format: wmrid-run-log 1\n# robot:\n# trajectory:\n# controller:\n"
+                               "# control_period_s: 0.5\n# seed: 0\n# load_present: false\n" +
+                                   text.substr(text.find("t_s")));
+  ExpectInputError([&] { RequireDac(log, "replaying the commands"); },
+                   {p, 0, 0, "dac_left_V", "current-only (no dac_left_V, dac_right_V columns), but replaying the commands"});
+  EXPECT_NO_THROW(RequireDac(ReadRunLog(kFixture), "replaying the commands"));
+}
+
+TEST(RunLog, DacColumnsBothOrNone) {
+  ScratchDir dir;
+  const std::string a = dir.Write("a.csv", Replace(Minimal(), "dac_right_V", "dac_rigth_V"));
+  ExpectInputError([&] { ReadRunLog(a); },
+                   {a, 3, 0, "", "missing required column 'dac_right_V' (the DAC columns are both present or both absent)"});
+  RunLog log = ReadRunLog(dir.Write("b.csv", Minimal()));
+  EXPECT_TRUE(log.has_dac());
+  log.dac_right_V.clear();
+  EXPECT_THROW(FormatRunLog(log), std::invalid_argument);
+  log.dac_left_V.clear();
+  EXPECT_NO_THROW(FormatRunLog(log));
+}
+
+TEST(RunLog, ExtraColumnsKeptAndRoundTripped) {
+  ScratchDir dir;
+  const RunLog fixture = ReadRunLog(kFixture);
+  ASSERT_EQ(fixture.extra_columns.size(), 1u);
+  EXPECT_EQ(fixture.extra_columns[0].first, "extra_note");
+  EXPECT_EQ(fixture.extra_columns[0].second, (std::vector<double>{1, 2, 3, 4}));
+  RunLog log = fixture;
+  log.extra_columns.emplace_back("imu_yaw_rate_radps", std::vector<double>{0.1, -0.2, 5e-324, -0.0});
+  const std::string p = dir.File("x.csv");
+  WriteRunLog(p, log);
+  const RunLog back = ReadRunLog(p);
+  ASSERT_EQ(back.extra_columns.size(), 2u);
+  EXPECT_EQ(back.extra_columns[1].first, "imu_yaw_rate_radps");
+  EXPECT_TRUE(SameBits(back.extra_columns[1].second, log.extra_columns[1].second));
+  EXPECT_EQ(FormatRunLog(back), test::ReadAll(p));
+  RunLog clash = log;
+  clash.extra_columns.emplace_back("swing_rad", std::vector<double>{0, 0, 0, 0});
+  EXPECT_THROW(FormatRunLog(clash), std::invalid_argument);
+  RunLog twice = log;
+  twice.extra_columns.push_back(twice.extra_columns[0]);
+  EXPECT_THROW(FormatRunLog(twice), std::invalid_argument);
+  RunLog short_column = log;
+  short_column.extra_columns[0].second.pop_back();
+  EXPECT_THROW(FormatRunLog(short_column), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace wmrid
