@@ -133,13 +133,19 @@ const QualityInput* FindWheel(const std::vector<QualityInput>& all, const std::s
   return nullptr;
 }
 
+std::string Time(double t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.7g", t);
+  return buf;
+}
+
 std::string Where(const QualitySpan& s, const std::string& label_name) {
   std::ostringstream os;
   if (s.first == s.last) {
-    os << label_name << " " << s.first_label << " (t " << FormatNumber(s.t_first_s) << " s)";
+    os << label_name << " " << s.first_label << " (t " << Time(s.t_first_s) << " s)";
   } else {
-    os << label_name << "s " << s.first_label << "-" << s.last_label << " (t " << FormatNumber(s.t_first_s) << "-"
-       << FormatNumber(s.t_last_s) << " s, " << (s.last - s.first + 1) << " samples)";
+    os << label_name << "s " << s.first_label << "-" << s.last_label << " (t " << Time(s.t_first_s) << "-"
+       << Time(s.t_last_s) << " s, " << (s.last - s.first + 1) << " samples)";
   }
   return os.str();
 }
@@ -238,8 +244,11 @@ QualityReport AssessQuality(const std::string& run, const std::vector<QualityInp
     q.zero_runs = Runs(in, 1, [&](std::size_t i) { return in.value[i] == 0; });
     for (const auto& s : q.zero_runs) q.zero_samples += s.last - s.first + 1;
     // Saturation: a non-zero extreme held for a while (zeros are dropouts or rest, listed above).
+    // Only the extreme of the largest magnitude (both when they are symmetric): a forward-only
+    // run's smallest speed held is not a limit.
+    const double peak = std::max(std::abs(q.max_value), std::abs(q.min_value));
     for (const double extreme : {q.max_value, q.min_value}) {
-      if (extreme == 0) continue;
+      if (extreme == 0 || std::abs(extreme) != peak) continue;
       auto runs = Runs(in, kSaturationRun, [&](std::size_t i) { return in.value[i] == extreme; });
       if (!runs.empty() && (q.saturation_runs.empty() || std::abs(extreme) > std::abs(q.saturation_value))) {
         q.saturation_runs = std::move(runs);

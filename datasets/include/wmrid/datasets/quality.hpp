@@ -14,7 +14,7 @@
 //   a channel at rest may: the report lists them, it does not judge them);
 // - unsigned currents: a current channel never below zero while the wheel of its side turns
 //   backwards (the wheel speed is below zero), so the sign of the torque was lost;
-// - saturation: the channel's largest (or smallest) value held for 3 or more consecutive samples.
+// - saturation: the channel's value of largest magnitude held for 3 or more consecutive samples.
 // Each finding says where it happens: the index range into the channel's samples, the source's
 // own label for them (CSV file lines, bag message numbers) and the time range.
 #pragma once
