@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -13,8 +14,11 @@
 #include "wmrid/calibration/amplifier.hpp"
 #include "wmrid/calibration/noload.hpp"
 #include "wmrid/control/trajectory.hpp"
+#include "wmrid/datasets/cdr.hpp"
 #include "wmrid/datasets/csv.hpp"
 #include "wmrid/datasets/error.hpp"
+#include "wmrid/datasets/import.hpp"
+#include "wmrid/datasets/mcap.hpp"
 #include "wmrid/datasets/params_io.hpp"
 #include "wmrid/datasets/run_log.hpp"
 #include "wmrid/identification/identify.hpp"
@@ -241,6 +245,69 @@ void OneIdentifyConfig(std::string_view bytes) {
   CheckIdentifyConfig(id::ReadIdentifyConfig(WriteTemp(bytes, "identify", ".yaml")));
 }
 
+
+// ---- import mapping files (file only) ----
+
+// An accepted mapping has a positive period, finite non-zero factors, and a column for every
+// channel: the importer takes it as it is.
+void OneImportMapping(std::string_view bytes) {
+  const ImportMapping m = ReadImportMapping(WriteTemp(bytes, "mapping", ".yaml"));
+  if (!(m.period_s > 0) || !std::isfinite(m.period_s)) throw Violation("an accepted mapping has no positive period");
+  const auto check = [](const ImportChannel& c) {
+    if (!std::isfinite(c.factor) || c.factor == 0) throw Violation("an accepted channel has a zero or non-finite factor");
+    if (c.column.empty()) throw Violation("an accepted channel feeds no column");
+  };
+  for (const auto& f : m.files) {
+    for (const auto& c : f.channels) check(c);
+  }
+  for (const auto& t : m.topics) {
+    for (const auto& c : t.channels) check(c);
+  }
+}
+
+// ---- CDR messages (in memory): the first byte picks the type, the rest is the buffer ----
+
+bool SameBits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
+}
+
+// A decoded message re-encodes to a buffer that decodes to the same values (to the bit).
+void OneCdr(std::string_view bytes) {
+  if (bytes.empty()) return;
+  static const char* const kTypes[] = {"sensor_msgs/msg/JointState", "geometry_msgs/msg/Twist",
+                                       "geometry_msgs/msg/TwistStamped", "nav_msgs/msg/Odometry", "sensor_msgs/msg/Imu"};
+  const char* type = kTypes[static_cast<unsigned char>(bytes[0]) % 5];
+  const std::string_view cdr = bytes.substr(1);
+  try {
+    if (std::strcmp(type, kTypes[0]) == 0) {
+      const JointStateMsg m = DecodeJointState(cdr);
+      const JointStateMsg back = DecodeJointState(EncodeJointState(m, cdr.size() > 1 && cdr[1] == 1));
+      if (back.name != m.name || back.frame_id != m.frame_id || !SameBits(back.position, m.position) ||
+          !SameBits(back.velocity, m.velocity) || !SameBits(back.effort, m.effort)) {
+        throw Violation("a JointState changes when re-encoded");
+      }
+    } else {
+      const FlatMsg m = DecodeFlat(type, cdr);
+      const FlatMsg back = DecodeFlat(type, EncodeFlat(type, m));
+      for (const auto& [k, v] : m.fields) {
+        const double w = back.fields.at(k);
+        if (std::memcmp(&v, &w, sizeof v) != 0) throw Violation(std::string(type) + " field " + k + " changes when re-encoded");
+      }
+    }
+  } catch (const CdrError& e) {
+    throw std::invalid_argument(e.what());  // the reported error of this reader
+  }
+}
+
+// ---- MCAP files (in memory) ----
+
+void OneMcap(std::string_view bytes) {
+  const McapContent c = ReadMcap("fuzz.mcap", std::string(bytes));
+  for (const auto& m : c.messages) {
+    if (!c.Channel(m.channel_id)) throw Violation("an accepted MCAP message names an unknown channel");
+  }
+}
+
 }  // namespace
 
 const std::vector<Target>& Targets() {
@@ -255,6 +322,9 @@ const std::vector<Target>& Targets() {
       {"amplifier", &OneAmplifier},
       {"noload", &OneNoload},
       {"identify_config", &OneIdentifyConfig},
+      {"import_mapping", &OneImportMapping},
+      {"cdr", &OneCdr},
+      {"mcap", &OneMcap},
   };
   return targets;
 }

@@ -3,6 +3,7 @@
 #include <sqlite3.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -234,8 +235,10 @@ std::vector<ImportSignal> ReadBagSignals(const ImportMapping& m, const std::stri
               if (idx >= field.size()) fail(where + ": no " + p.signal.channel.source + " for joint '" + name + "' (" + std::to_string(field.size()) + " values)");
               sum += field[idx];
             }
+            const double v = p.signal.channel.factor * sum / static_cast<double>(joints.size());
+            if (!std::isfinite(v)) fail(where + ": " + p.signal.channel.source + " of the " + p.signal.channel.side + " wheels is not finite");
             p.t_ns.push_back(t);
-            p.signal.samples.value.push_back(p.signal.channel.factor * sum / static_cast<double>(joints.size()));
+            p.signal.samples.value.push_back(v);
             p.signal.samples.label.push_back(msg.label);
           }
         } else {
@@ -249,8 +252,10 @@ std::vector<ImportSignal> ReadBagSignals(const ImportMapping& m, const std::stri
               for (const auto& kv : f.fields) have.push_back(kv.first);
               fail("field '" + p.signal.channel.source + "' (the mapping's " + p.signal.channel.key + ".field) is not in " + topic.type + " (" + Join(have) + ")");
             }
+            const double v = p.signal.channel.factor * it->second;
+            if (!std::isfinite(v)) fail(where + ": field '" + p.signal.channel.source + "' is not finite");
             p.t_ns.push_back(t);
-            p.signal.samples.value.push_back(p.signal.channel.factor * it->second);
+            p.signal.samples.value.push_back(v);
             p.signal.samples.label.push_back(msg.label);
           }
         }
