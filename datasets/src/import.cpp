@@ -246,6 +246,9 @@ ImportResult ImportRuns(const ImportRequest& request) {
     log.extra_metadata.emplace_back("mapping", m.path);
     if (!m.robot_description.empty()) log.extra_metadata.emplace_back("robot_description", m.robot_description);
     if (!m.folder_metadata.empty()) log.extra_metadata.emplace_back(m.folder_metadata, run.folder);
+    // The geometry under the names LogGeometry (wmrid score) reads.
+    if (m.wheel_radius_m > 0) log.extra_metadata.emplace_back("wheel_radius_m", FormatNumber(m.wheel_radius_m));
+    if (m.wheel_separation_m > 0) log.extra_metadata.emplace_back("half_track_m", FormatNumber(m.wheel_separation_m / 2));
     for (const auto& kv : m.metadata) log.extra_metadata.push_back(kv);
     log.extra_metadata.emplace_back("source_start_s", FormatNumber(t0));
     log.extra_metadata.emplace_back("resampling", methods);

@@ -684,6 +684,7 @@ TEST(ImportBorealTC, EveryRunWithTheShippedMapping) {
   const std::string text = test::ReadAll(dir.File("out/ASPHALT_00.csv"));
   EXPECT_NE(text.find("# terrain: ASPHALT\n"), std::string::npos);
   EXPECT_NE(text.find("# robot_description: datasets/borealtc/husky.yaml\n"), std::string::npos);
+  EXPECT_NE(text.find("# wheel_radius_m: 0.13\n# half_track_m: 0.275\n"), std::string::npos);
   // The grid is the upstream one: the first row's wheel speed (0.19685 m/s = 25/127) gives the
   // first angle step by the trapezoid rule.
   EXPECT_NEAR(log.wheel_left_rad[1], 0.5 / 6.5 * (25.0 + 30.0) / 127 / 0.13, 1e-12);

@@ -12,7 +12,8 @@
 //   robot_description: PATH                   (recorded as '# robot_description:'; not read)
 //   period_s: T | rate_hz: F                   (the control period the runs are resampled onto)
 //   wheel_radius: R, wheel_separation: W       (m; ROS 2 diff_drive_controller names; the radius
-//                                               turns m/s wheel speeds into rad/s)
+//                                               turns m/s wheel speeds into rad/s; both are
+//                                               recorded as '# wheel_radius_m:', '# half_track_m:')
 //   left_wheel_names: [..], right_wheel_names: [..]   (JointState joints of each side; several
 //                                               joints of a side are averaged; defaults
 //                                               [left_wheel_joint], [right_wheel_joint])
