@@ -449,6 +449,50 @@ TEST(ImportCsv, OtherLayoutsJoinedOnTime) {
   EXPECT_NE(json.find("\"zero_samples\":6"), std::string::npos);
 }
 
+TEST(ImportCsv, HeaderlessSpaceSeparatedColumnsByNumber) {
+  ScratchDir dir;
+  std::filesystem::create_directories(dir.File("d"));
+  // sec nsec left_rpm right_rpm left_A right_A, runs of spaces between, CRLF line ends.
+  std::string text;
+  for (int k = 0; k < 11; ++k) {
+    text += "  1700000000   " + std::to_string(100000000 * k % 1000000000) + "  60  -30   1.5 " + std::to_string(k) + "\r\n";
+  }
+  // The nanoseconds wrap at k = 10: the second follows.
+  text.replace(text.rfind("1700000000"), 10, "1700000001");
+  dir.Write("d/log_7.dat", text);
+  const std::string mapping = dir.Write("m.yaml", R"(format: "wmrid-import-mapping 1"
+period_s: 0.2
+csv:
+  files:
+    - name: "log_{run}.dat"
+      delimiter: " "
+      header_line: 0
+      time: { sec: 1, nsec: 2 }
+      channels:
+        - { column: 3, quantity: wheel_speed, side: left, unit: rpm }
+        - { column: 4, quantity: wheel_speed, side: right, unit: rpm, sign: -1 }
+        - { column: 5, quantity: current, side: left, unit: A }
+        - { column: 6, quantity: current, side: right, unit: A }
+)");
+  const ImportResult r = ImportRuns({mapping, dir.File("d"), dir.File("out")});
+  ASSERT_EQ(r.runs.size(), 1u);
+  const RunLog& log = r.runs[0].log;
+  EXPECT_EQ(r.runs[0].name, "d_7");
+  ASSERT_EQ(log.size(), 6u);  // 0 .. 1 s at 0.2 s
+  const double two_pi = 2 * std::acos(-1.0);
+  for (std::size_t k = 0; k < log.size(); ++k) {
+    const double t = 0.2 * static_cast<double>(k);
+    EXPECT_NEAR(log.wheel_left_rad[k], two_pi * t, 1e-9) << k;        // 60 rpm = 1 rev/s
+    EXPECT_NEAR(log.wheel_right_rad[k], two_pi * t / 2, 1e-9) << k;   // -30 rpm mounted mirrored
+    EXPECT_NEAR(log.current_right_A[k], 2.0 * static_cast<double>(k), 1e-6) << k;
+  }
+  std::string m2 = test::ReadAll(mapping);
+  m2.replace(m2.find("column: 6"), 9, "column: iR");
+  const std::string bad = dir.Write("m2.yaml", m2);
+  ExpectInputError([&] { ImportRuns({bad, dir.File("d"), dir.File("out")}); },
+                   {dir.File("d/log_7.dat"), 0, 0, "", "names column 'iR', but the file has no header"});
+}
+
 TEST(ImportCsv, BadSourcesNameFileLineAndColumn) {
   ScratchDir dir;
   std::filesystem::create_directories(dir.File("robot"));
