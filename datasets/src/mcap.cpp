@@ -74,32 +74,48 @@ std::string Decompress(const std::string& path, const std::string& how, const st
     return in;
   }
   if (size > kMaxUncompressed) fail("declared uncompressed size " + std::to_string(size) + " exceeds 1 GiB");
-  std::string out(static_cast<std::size_t>(size), '\0');
+  // Streamed into a growing buffer: a declared size is not trusted with an allocation.
+  std::string out;
+  char buf[1 << 16];
   if (how == "zstd") {
-    const std::size_t got = ZSTD_decompress(out.data(), out.size(), in.data(), in.size());
-    if (ZSTD_isError(got)) fail(std::string("zstd: ") + ZSTD_getErrorName(got));
-    if (got != size) fail("zstd gave " + std::to_string(got) + " bytes, uncompressed_size is " + std::to_string(size));
+    ZSTD_DStream* z = ZSTD_createDStream();
+    if (!z) fail("zstd: cannot create a stream");
+    ZSTD_inBuffer src{in.data(), in.size(), 0};
+    std::size_t rc = 1;
+    std::string error;
+    while (error.empty() && (src.pos < src.size || rc != 0)) {
+      ZSTD_outBuffer dst{buf, sizeof buf, 0};
+      rc = ZSTD_decompressStream(z, &dst, &src);
+      if (ZSTD_isError(rc)) error = std::string("zstd: ") + ZSTD_getErrorName(rc);
+      out.append(buf, dst.pos);
+      if (out.size() > size) error = "more than the declared uncompressed_size " + std::to_string(size);
+      if (error.empty() && dst.pos == 0 && src.pos == src.size && rc != 0) error = "zstd: the frame is truncated";
+    }
+    ZSTD_freeDStream(z);
+    if (!error.empty()) fail(error);
+    if (out.size() != size) fail("zstd gave " + std::to_string(out.size()) + " bytes, uncompressed_size is " + std::to_string(size));
     return out;
   }
   if (how == "lz4") {
     LZ4F_dctx* ctx = nullptr;
     if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION))) fail("lz4: cannot create a context");
-    std::size_t src_pos = 0, dst_pos = 0, hint = 1;
-    while (hint != 0 && src_pos < in.size()) {
-      std::size_t src_n = in.size() - src_pos, dst_n = out.size() - dst_pos;
-      hint = LZ4F_decompress(ctx, out.data() + dst_pos, &dst_n, in.data() + src_pos, &src_n, nullptr);
+    std::size_t src_pos = 0, hint = 1;
+    std::string error;
+    while (error.empty() && hint != 0) {
+      std::size_t src_n = in.size() - src_pos, dst_n = sizeof buf;
+      hint = LZ4F_decompress(ctx, buf, &dst_n, in.data() + src_pos, &src_n, nullptr);
       if (LZ4F_isError(hint)) {
-        const std::string e = LZ4F_getErrorName(hint);
-        LZ4F_freeDecompressionContext(ctx);
-        fail("lz4: " + e);
+        error = std::string("lz4: ") + LZ4F_getErrorName(hint);
+        break;
       }
       src_pos += src_n;
-      dst_pos += dst_n;
-      if (src_n == 0 && dst_n == 0) break;
+      out.append(buf, dst_n);
+      if (out.size() > size) error = "more than the declared uncompressed_size " + std::to_string(size);
+      if (error.empty() && hint != 0 && src_n == 0 && dst_n == 0) error = "lz4: the frame is truncated";
     }
     LZ4F_freeDecompressionContext(ctx);
-    if (hint != 0) fail("lz4: the frame is truncated");
-    if (dst_pos != size) fail("lz4 gave " + std::to_string(dst_pos) + " bytes, uncompressed_size is " + std::to_string(size));
+    if (!error.empty()) fail(error);
+    if (out.size() != size) fail("lz4 gave " + std::to_string(out.size()) + " bytes, uncompressed_size is " + std::to_string(size));
     return out;
   }
   fail("unsupported compression '" + how + "' (zstd, lz4 or none)");
