@@ -74,7 +74,7 @@ void RequireDac(const RunLog& log, const std::string& what) {
   if (log.has_dac()) return;
   throw InputError(log.path, 0, 0, "dac_left_V",
                    "the log is current-only (no dac_left_V, dac_right_V columns), but " + what +
-                       " needs the commanded voltages; use the logged currents instead (current: readback)");
+                       " needs the commanded voltages");
 }
 
 RunLog ReadRunLog(const std::string& path) {

@@ -444,7 +444,7 @@ std::vector<ConditionedRun> ConditionRuns(const std::vector<RunLog>& logs, const
     c.wheel_ok.assign(un, 0);
     c.swing_ok.assign(un, 0);
     std::vector<double> il(un), ir(un);
-    if (config.current == CurrentSource::kDac) RequireDac(log, "the equation error with current: dac");
+    if (config.current == CurrentSource::kDac) RequireDac(log, "the equation error with current: dac (current: readback uses the logged currents)");
     for (std::size_t k = 0; k < un; ++k) {
       if (config.current == CurrentSource::kDac) {
         il[k] = AmplifierCurrent(p.left, log.dac_left_V[k]);

@@ -335,7 +335,7 @@ ShootingRun MakeShootingRun(const RunLog& log, const RobotConfig& ref, const Ide
   s.wl.resize(n);
   s.wr.resize(n);
   s.zeta.assign(n, 0.0);
-  if (config.current == CurrentSource::kDac) RequireDac(log, "the output error with current: dac");
+  if (config.current == CurrentSource::kDac) RequireDac(log, "the output error with current: dac (current: readback uses the logged currents)");
   const double qw = 1.0 / CountsPerRad(ref.sensors.wheel_encoder_lines, p.left.gear_ratio);
   const double qs = 1.0 / CountsPerRad(ref.sensors.swing_encoder_lines, ref.sensors.swing_gear_ratio);
   s.sigma_wheel_rad = qw / std::sqrt(12.0);

@@ -43,7 +43,7 @@ Simulation SimulateLoggedInput(const RunLog& log, const RobotConfig& params, dou
     o.initial.swing_rad = log.swing_rad[0] - swing_offset_rad;
     o.initial.u7_radps = (log.swing_rad[1] - log.swing_rad[0]) / T;
   }
-  RequireDac(log, "validation (it replays the logged commands)");
+  RequireDac(log, "validation, which replays the logged commands (it has no current-driven form yet),");
   ReplayController replay(log.dac_left_V, log.dac_right_V);
   const RunResult res = RunClosedLoop(cfg, replay, o);
   Simulation s;

@@ -42,7 +42,7 @@ struct RunLog {
 };
 
 // Throws InputError(log.path, 0, 0, "dac_left_V", ...) for a current-only log, naming `what`
-// (the computation that needs the commanded voltages) and the way out.
+// (the computation that needs the commanded voltages, and the way out where there is one).
 void RequireDac(const RunLog& log, const std::string& what);
 
 inline constexpr const char* kRunLogFormat = "wmrid-run-log 1";
