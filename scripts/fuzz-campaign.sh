@@ -13,7 +13,7 @@ seconds=${1:-1800}
 shift || true
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(csv run_log params_yaml params_json amplifier noload trajectory_yaml
-                                     trajectory_json preset identify_config)
+                                     trajectory_json preset identify_config import_mapping cdr mcap)
 make fuzz-smoke > /dev/null
 run() {
   local t=$1 dir=out/fuzz-campaign/$1
