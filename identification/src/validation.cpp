@@ -46,6 +46,7 @@ Simulation SimulateLoggedInput(const RunLog& log, const RobotConfig& params, dou
     initial.swing_rad = log.swing_rad[0] - swing_offset_rad;
     initial.u7_radps = (log.swing_rad[1] - log.swing_rad[0]) / T;
   }
+  RequireDac(log, "validation, which replays the logged commands (it has no current-driven form yet),");
   plant.Reset(initial);
   Simulation s;
   for (auto& c : s.channel) c.resize(n);

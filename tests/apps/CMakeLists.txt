@@ -5,3 +5,5 @@ wmrid_test(test_compare_demo SOURCES test_compare_demo.cpp DEPS wmrid::control w
 add_dependencies(test_compare_demo wmrid)
 wmrid_test(test_golden_cli SOURCES test_golden_cli.cpp)
 add_dependencies(test_golden_cli wmrid)
+wmrid_test(test_cli_import SOURCES test_cli_import.cpp DEPS wmrid::datasets)
+add_dependencies(test_cli_import wmrid)
