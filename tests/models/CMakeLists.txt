@@ -1,1 +1,2 @@
 wmrid_test(test_dynamics SOURCES test_dynamics.cpp DEPS wmrid::models Ceres::ceres)
+wmrid_test(test_robot_concic3 SOURCES test_robot_concic3.cpp DEPS wmrid::models)
