@@ -8,4 +8,5 @@ wmrid_layer(NAME datasets
     src/params_io.cpp
     src/structured_file.cpp
     src/run_log.cpp
+    src/robot_description.cpp
   DEPS wmrid::models opencv_core)

@@ -8,3 +8,4 @@ wmrid_test(datasets_test
     structured_file_test.cpp
   DEPS wmrid::datasets)
 wmrid_test(concic3_test SOURCES concic3_test.cpp DEPS wmrid::datasets wmrid::control wmrid::models)
+wmrid_test(robot_description_test SOURCES robot_description_test.cpp DEPS wmrid::datasets wmrid::models)

@@ -1,0 +1,44 @@
+// Robot description files (datasets/robots/README.md): YAML (.yaml, .yml) or JSON (.json) through
+// the project's safe structured-file reader, into a models/robot RobotDescription plus the sensor,
+// disturbance and control settings of params.hpp. Dotted names are stable:
+//   robot, description, gravity_mps2,
+//   body.{mass_kg, yaw_inertia_kgm2, centre_height_m, centre_of_mass_m},
+//   tire.{rolling_coefficient, speed_coefficient_s_per_m}            (shared by every unit),
+//   wheels.<unit>.{type, position_m, heading_rad, radius_m, offset_m, mass_kg, spin_inertia_kgm2,
+//                  yaw_inertia_kgm2, drive, steer, tire.*, lateral_friction.{coulomb_coefficient,
+//                  viscous_Ns_per_m, smoothing_speed_mps}},
+//   load.{present, mass_kg, arm_length_m, pivot_height_m, pivot_offset_m, inertia_kgm2,
+//         pivot_damping_Nms},
+//   drives.<motor>.{torque_constant_Nm_per_A, noload_current_A.{forward, reverse},
+//                   amplifier.{gain_A_per_V, offset_A, peak_current_A, continuous_current_A},
+//                   gear_ratio, armature_resistance_ohm, stiction_torque_Nm},
+//   sensors.*, disturbance.*, control.*                              (as DESIGN.md §3, optional).
+// Units keep the file's order; so do the drives (the order of the model's motor vectors).
+#pragma once
+
+#include <string>
+
+#include "wmrid/models/params.hpp"
+#include "wmrid/models/robot/description.hpp"
+
+namespace wmrid {
+
+struct RobotFile {
+  std::string robot;                             // `robot`
+  std::string description;                       // `description` (free text)
+  robot::RobotDescription<double> model;         // the physical description
+  SensorParams sensors;
+  DisturbanceParams disturbance;
+  ControlParams control;
+};
+
+// Reads and validates a description. Throws InputError naming the file and the dotted key (the
+// unit's, for a unit's problem) for: an unknown or missing key, a value outside its domain, an
+// unknown unit type, a unit without a radius, two units at one point, fewer than three contact
+// points, units on one line, a drive or steer motor named but not described (or described and not
+// used), and fixed wheels that leave the robot no motion (the message says why it cannot move).
+// A parameter file of the old CONCIC III schema (geometry.*, wheel.*, drive.*) is rejected with the
+// key and its name in this schema.
+RobotFile ReadRobotDescription(const std::string& path);
+
+}  // namespace wmrid
