@@ -466,8 +466,11 @@ void FillLoads(const RobotModel<T>& model, const Eval<T>& e, const Eigen::Matrix
     L.lateral_N = T(0);
     const T td = w.drive >= 0 ? tau[w.drive] : T(0);
     if (w.type == UnitType::kCastor) {
+      // -kappa Q3 v_s along the heading: magnitude C_f (1 + D_f v) Q3 |v_s| / v (v smoothed).
+      using std::sqrt;
       const T& v = e.castor_speed[c];
-      L.longitudinal_N = -w.tire.rolling_coefficient * (T(1) + w.tire.speed_coefficient_s_per_m * v) * Q3[c];
+      const T vs = sqrt(e.hx[c] * e.hx[c] + e.hy[c] * e.hy[c] + T(1e-300));
+      L.longitudinal_N = -w.tire.rolling_coefficient * (T(1) + w.tire.speed_coefficient_s_per_m * v) * Q3[c] * vs;
       continue;
     }
     const T& r = w.radius_m;
@@ -515,9 +518,10 @@ Vec4<T> GravityAndDamping(const RobotModel<T>& model, const Configuration<T>& q,
 
 // Forward dynamics: motor currents (and external torques) -> u_dot, the wheel loads and the
 // friction they scale solved together with the accelerations. `loads_out` receives the floor forces.
+// `power_out` receives the power of the motors, the friction and the pivot damping [W].
 template <typename T>
 Vec4<T> ForwardDynamics(const RobotModel<T>& model, const Configuration<T>& q, const Vec4<T>& u,
-                        const MotorInput<T>& in, Loads<T>* loads_out = nullptr) {
+                        const MotorInput<T>& in, Loads<T>* loads_out = nullptr, T* power_out = nullptr) {
   detail::Eval<T> e;
   detail::Evaluate(model, q, u, e);
   detail::VerticalSolve<T> vs;
@@ -534,10 +538,16 @@ Vec4<T> ForwardDynamics(const RobotModel<T>& model, const Configuration<T>& q, c
   const Mat4<T> A = detail::Project(model, A_full);
   const Vec4<T> b = model.C.transpose() * b_full;
   const Vec4<T> ud = A.partialPivLu().solve(b);
-  if (loads_out) {
+  if (loads_out || power_out) {
     const Vec4<T> Ud = model.C * ud;
     const Eigen::Matrix<T, kMaxUnits, 1> Q3 = vs.Q0 + vs.JQ * Ud;
-    detail::FillLoads(model, e, Q3, Ud, tau, tau_full, loads_out);
+    if (loads_out) detail::FillLoads(model, e, Q3, Ud, tau, tau_full, loads_out);
+    if (power_out) {
+      Vec4<T> f = tau_full + e.f_indep;
+      for (int c = 0; c < nc; ++c) f += e.Phi.col(c) * Q3[c];
+      if (model.desc.load.present) f[3] -= model.desc.load.pivot_damping_Nms * e.U[3];
+      *power_out = e.U.dot(f);
+    }
   }
   return ud;
 }
@@ -654,23 +664,9 @@ T MechanicalEnergy(const RobotModel<T>& model, const Configuration<T>& q, const 
 template <typename T>
 T NonConservativePower(const RobotModel<T>& model, const Configuration<T>& q, const Vec4<T>& u,
                        const MotorInput<T>& in) {
-  const Vec4<T> ud = ForwardDynamics(model, q, u, in);
-  detail::Eval<T> e;
-  detail::Evaluate(model, q, u, e);
-  detail::VerticalSolve<T> vs;
-  detail::SolveVertical(model, e, &vs);
-  Eigen::Matrix<T, 4, kMaxMotors> Bm;
-  detail::MotorPartials(model, e, &Bm);
-  MotorVec<T> rate, i0;
-  detail::MotorRates(model, e, &rate, &i0);
-  const MotorVec<T> tau = detail::MotorTorques(model, i0, in);
-  const Vec4<T> Ud = model.C * ud;
-  const Eigen::Matrix<T, kMaxUnits, 1> Q3 = vs.Q0 + vs.JQ * Ud;
-  Vec4<T> f = Bm * tau + e.f_indep;
-  for (int c = 0; c < model.n_units; ++c) f += e.Phi.col(c) * Q3[c];
-  Vec4<T> damp = Vec4<T>::Zero();
-  if (model.desc.load.present) damp[3] = -model.desc.load.pivot_damping_Nms * e.U[3];
-  return e.U.dot(f + damp);
+  T power(0);
+  ForwardDynamics(model, q, u, in, static_cast<Loads<T>*>(nullptr), &power);
+  return power;
 }
 
 // Rates of the configuration for a simulator: full body speeds U, wheel rates theta_dot per unit

@@ -29,6 +29,7 @@
 #include <array>
 #include <cmath>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "wmrid/models/params.hpp"
@@ -39,6 +40,16 @@ namespace wmrid::robot {
 inline constexpr double kStandardGravity_mps2 = 9.80665;
 inline constexpr int kMaxUnits = 8;   // wheel units per robot
 inline constexpr int kMaxMotors = 8;  // drive and steer motors per robot
+
+// A scalar as another scalar type: double from a Jet takes its value, everything else converts.
+template <typename U, typename T>
+U ScalarCast(const T& x) {
+  if constexpr (std::is_same_v<U, double>) {
+    return Value(x);
+  } else {
+    return U(x);
+  }
+}
 
 enum class UnitType { kSteerDrive, kSteerOnly, kCastor, kDrive, kFixed, kSlipping };
 
@@ -115,56 +126,56 @@ struct RobotDescription {
   RobotDescription<U> Cast() const {
     RobotDescription<U> o;
     o.name = name;
-    o.body.mass_kg = U(body.mass_kg);
-    o.body.yaw_inertia_kgm2 = U(body.yaw_inertia_kgm2);
-    for (int i = 0; i < 3; ++i) o.body.com_m[i] = U(body.com_m[i]);
-    o.body.centre_height_m = U(body.centre_height_m);
+    o.body.mass_kg = ScalarCast<U>(body.mass_kg);
+    o.body.yaw_inertia_kgm2 = ScalarCast<U>(body.yaw_inertia_kgm2);
+    for (int i = 0; i < 3; ++i) o.body.com_m[i] = ScalarCast<U>(body.com_m[i]);
+    o.body.centre_height_m = ScalarCast<U>(body.centre_height_m);
     for (const auto& u : units) {
       WheelUnit<U> w;
       w.name = u.name;
       w.type = u.type;
-      w.x_m = U(u.x_m);
-      w.y_m = U(u.y_m);
-      w.heading_rad = U(u.heading_rad);
-      w.radius_m = U(u.radius_m);
-      w.offset_m = U(u.offset_m);
-      w.mass_kg = U(u.mass_kg);
-      w.spin_inertia_kgm2 = U(u.spin_inertia_kgm2);
-      w.yaw_inertia_kgm2 = U(u.yaw_inertia_kgm2);
-      w.tire.rolling_coefficient = U(u.tire.rolling_coefficient);
-      w.tire.speed_coefficient_s_per_m = U(u.tire.speed_coefficient_s_per_m);
-      w.lateral.coulomb_coefficient = U(u.lateral.coulomb_coefficient);
-      w.lateral.viscous_Ns_per_m = U(u.lateral.viscous_Ns_per_m);
+      w.x_m = ScalarCast<U>(u.x_m);
+      w.y_m = ScalarCast<U>(u.y_m);
+      w.heading_rad = ScalarCast<U>(u.heading_rad);
+      w.radius_m = ScalarCast<U>(u.radius_m);
+      w.offset_m = ScalarCast<U>(u.offset_m);
+      w.mass_kg = ScalarCast<U>(u.mass_kg);
+      w.spin_inertia_kgm2 = ScalarCast<U>(u.spin_inertia_kgm2);
+      w.yaw_inertia_kgm2 = ScalarCast<U>(u.yaw_inertia_kgm2);
+      w.tire.rolling_coefficient = ScalarCast<U>(u.tire.rolling_coefficient);
+      w.tire.speed_coefficient_s_per_m = ScalarCast<U>(u.tire.speed_coefficient_s_per_m);
+      w.lateral.coulomb_coefficient = ScalarCast<U>(u.lateral.coulomb_coefficient);
+      w.lateral.viscous_Ns_per_m = ScalarCast<U>(u.lateral.viscous_Ns_per_m);
       w.lateral.smoothing_speed_mps = u.lateral.smoothing_speed_mps;
       w.drive = u.drive;
       w.steer = u.steer;
       o.units.push_back(w);
     }
     o.load.present = load.present;
-    o.load.mass_kg = U(load.mass_kg);
-    o.load.arm_length_m = U(load.arm_length_m);
-    o.load.pivot_height_m = U(load.pivot_height_m);
-    o.load.pivot_offset_m = U(load.pivot_offset_m);
-    for (int i = 0; i < 3; ++i) o.load.inertia_kgm2[i] = U(load.inertia_kgm2[i]);
-    o.load.pivot_damping_Nms = U(load.pivot_damping_Nms);
+    o.load.mass_kg = ScalarCast<U>(load.mass_kg);
+    o.load.arm_length_m = ScalarCast<U>(load.arm_length_m);
+    o.load.pivot_height_m = ScalarCast<U>(load.pivot_height_m);
+    o.load.pivot_offset_m = ScalarCast<U>(load.pivot_offset_m);
+    for (int i = 0; i < 3; ++i) o.load.inertia_kgm2[i] = ScalarCast<U>(load.inertia_kgm2[i]);
+    o.load.pivot_damping_Nms = ScalarCast<U>(load.pivot_damping_Nms);
     o.drive_names = drive_names;
     for (const auto& d : drives) {
       DriveParams<U> e;
-      e.torque_constant_Nm_per_A = U(d.torque_constant_Nm_per_A);
+      e.torque_constant_Nm_per_A = ScalarCast<U>(d.torque_constant_Nm_per_A);
       for (int i = 0; i < 3; ++i) {
-        e.noload_forward_A[i] = U(d.noload_forward_A[i]);
-        e.noload_reverse_A[i] = U(d.noload_reverse_A[i]);
+        e.noload_forward_A[i] = ScalarCast<U>(d.noload_forward_A[i]);
+        e.noload_reverse_A[i] = ScalarCast<U>(d.noload_reverse_A[i]);
       }
-      e.amplifier_gain_A_per_V = U(d.amplifier_gain_A_per_V);
-      e.amplifier_offset_A = U(d.amplifier_offset_A);
-      e.peak_current_A = U(d.peak_current_A);
-      e.continuous_current_A = U(d.continuous_current_A);
-      e.gear_ratio = U(d.gear_ratio);
-      e.armature_resistance_ohm = U(d.armature_resistance_ohm);
-      e.stiction_torque_Nm = U(d.stiction_torque_Nm);
+      e.amplifier_gain_A_per_V = ScalarCast<U>(d.amplifier_gain_A_per_V);
+      e.amplifier_offset_A = ScalarCast<U>(d.amplifier_offset_A);
+      e.peak_current_A = ScalarCast<U>(d.peak_current_A);
+      e.continuous_current_A = ScalarCast<U>(d.continuous_current_A);
+      e.gear_ratio = ScalarCast<U>(d.gear_ratio);
+      e.armature_resistance_ohm = ScalarCast<U>(d.armature_resistance_ohm);
+      e.stiction_torque_Nm = ScalarCast<U>(d.stiction_torque_Nm);
       o.drives.push_back(e);
     }
-    o.gravity_mps2 = U(gravity_mps2);
+    o.gravity_mps2 = ScalarCast<U>(gravity_mps2);
     return o;
   }
 };
