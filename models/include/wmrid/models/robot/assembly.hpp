@@ -130,6 +130,7 @@ struct RobotModel {
   int n_null = 0;                            // indeterminacy rows of the vertical loads
   Eigen::Matrix<double, kMaxUnits, kMaxUnits> null_rows = Eigen::Matrix<double, kMaxUnits, kMaxUnits>::Zero();
   std::vector<std::string> speed_names;      // "u1_forward_mps", "u2_lateral_mps", "u6_yaw_radps", "u7_swing_radps"
+  std::array<T, kMaxUnits> heading_cos{}, heading_sin{};  // fixed-heading units' cos, sin of heading_rad
 };
 
 // The first problem of a description, or false when it can be assembled: fewer than three units,
@@ -175,6 +176,7 @@ struct Eval {
   T weight = T(0), weight_x = T(0), weight_y = T(0);     // sum m g, sum m g x, sum m g y
   // Per unit.
   std::array<T, kMaxUnits> hx{}, hy{}, cx{}, cy{};       // heading, contact point
+  std::array<T, kMaxUnits> heading{};                    // heading angle (castors: filled by FillLoads)
   std::array<T, kMaxUnits> rate{}, steer_rate{};         // theta_dot, phi_dot
   std::array<Vec4<T>, kMaxUnits> rate_u{}, steer_u{};    // their partials in U
   std::array<T, kMaxUnits> rho{};                        // rolling friction per newton (signed)
@@ -308,6 +310,7 @@ void Evaluate(const RobotModel<T>& model, const Configuration<T>& q, const Vec4<
       if (IsSteered(w.type)) {
         hx = cos(q.steer_rad[n]);
         hy = sin(q.steer_rad[n]);
+        e.heading[n] = q.steer_rad[n];
         e.cx[n] = w.x_m - w.offset_m * hx;
         e.cy[n] = w.y_m - w.offset_m * hy;
         // phi_dot = -u6 + a . v_s / d, a = (-hy, hx).
@@ -315,8 +318,9 @@ void Evaluate(const RobotModel<T>& model, const Configuration<T>& q, const Vec4<
         e.steer_u[n][2] -= T(1);
         e.steer_rate[n] = e.steer_u[n].dot(e.U);
       } else {
-        hx = cos(w.heading_rad);
-        hy = sin(w.heading_rad);
+        hx = model.heading_cos[n];
+        hy = model.heading_sin[n];
+        e.heading[n] = w.heading_rad;
         e.cx[n] = w.x_m;
         e.cy[n] = w.y_m;
       }
@@ -396,11 +400,24 @@ void SolveVertical(const RobotModel<T>& model, const Eval<T>& e, VerticalSolve<T
     }
     R(3 + k, 4) = own;
   }
-  const MatR X = S.partialPivLu().solve(R);
   out->Q0.setZero();
   out->JQ.setZero();
-  out->Q0.head(nc) = X.col(4);
-  out->JQ.topRows(nc) = X.leftCols(4);
+  // Fixed-size solves for the usual three and four contacts.
+  auto store = [&](const auto& X) {
+    out->Q0.head(nc) = X.col(4);
+    out->JQ.topRows(nc) = X.leftCols(4);
+  };
+  if (nc == 3) {
+    const Eigen::Matrix<T, 3, 3> S3 = S.template topLeftCorner<3, 3>();
+    const Eigen::Matrix<T, 3, 5> R3 = R.template topRows<3>();
+    store(Eigen::Matrix<T, 3, 5>(S3.partialPivLu().solve(R3)));
+  } else if (nc == 4) {
+    const Eigen::Matrix<T, 4, 4> S4 = S.template topLeftCorner<4, 4>();
+    const Eigen::Matrix<T, 4, 5> R4 = R.template topRows<4>();
+    store(Eigen::Matrix<T, 4, 5>(S4.partialPivLu().solve(R4)));
+  } else {
+    store(MatR(S.partialPivLu().solve(R)));
+  }
 }
 
 // Generalised motor torques in U per newton metre of each motor's torque.
@@ -462,7 +479,7 @@ void FillLoads(const RobotModel<T>& model, const Eval<T>& e, const Eigen::Matrix
     const WheelUnit<T>& w = d.units[c];
     UnitLoad<T>& L = out->unit[c];
     L.vertical_N = Q3[c];
-    L.heading_rad = atan2(e.hy[c], e.hx[c]);
+    L.heading_rad = w.type == UnitType::kCastor ? atan2(e.hy[c], e.hx[c]) : e.heading[c];
     L.lateral_N = T(0);
     const T td = w.drive >= 0 ? tau[w.drive] : T(0);
     if (w.type == UnitType::kCastor) {
@@ -518,30 +535,34 @@ Vec4<T> GravityAndDamping(const RobotModel<T>& model, const Configuration<T>& q,
 
 // Forward dynamics: motor currents (and external torques) -> u_dot, the wheel loads and the
 // friction they scale solved together with the accelerations. `loads_out` receives the floor forces.
-// `power_out` receives the power of the motors, the friction and the pivot damping [W].
+namespace detail {
+
+// Forward dynamics from an evaluation already made at (q, u).
 template <typename T>
-Vec4<T> ForwardDynamics(const RobotModel<T>& model, const Configuration<T>& q, const Vec4<T>& u,
-                        const MotorInput<T>& in, Loads<T>* loads_out = nullptr, T* power_out = nullptr) {
-  detail::Eval<T> e;
-  detail::Evaluate(model, q, u, e);
-  detail::VerticalSolve<T> vs;
-  detail::SolveVertical(model, e, &vs);
+Vec4<T> ForwardFromEval(const RobotModel<T>& model, const Eval<T>& e, const MotorInput<T>& in, Loads<T>* loads_out,
+                        T* power_out) {
+  VerticalSolve<T> vs;
+  SolveVertical(model, e, &vs);
   Eigen::Matrix<T, 4, kMaxMotors> Bm;
-  detail::MotorPartials(model, e, &Bm);
+  MotorPartials(model, e, &Bm);
   MotorVec<T> rate, i0;
-  detail::MotorRates(model, e, &rate, &i0);
-  const MotorVec<T> tau = detail::MotorTorques(model, i0, in);
+  MotorRates(model, e, &rate, &i0);
+  const MotorVec<T> tau = MotorTorques(model, i0, in);
   const Vec4<T> tau_full = Bm * tau;
   const int nc = model.n_units;
-  const Mat4<T> A_full = e.M - e.Phi.leftCols(nc) * vs.JQ.topRows(nc);
-  const Vec4<T> b_full = e.D + e.G + tau_full + e.f_indep + e.Phi.leftCols(nc) * vs.Q0.head(nc);
-  const Mat4<T> A = detail::Project(model, A_full);
+  Mat4<T> A_full = e.M;
+  Vec4<T> b_full = e.D + e.G + tau_full + e.f_indep;
+  for (int c = 0; c < nc; ++c) {
+    A_full.noalias() -= e.Phi.col(c) * vs.JQ.row(c);
+    b_full += e.Phi.col(c) * vs.Q0[c];
+  }
+  const Mat4<T> A = Project(model, A_full);
   const Vec4<T> b = model.C.transpose() * b_full;
   const Vec4<T> ud = A.partialPivLu().solve(b);
   if (loads_out || power_out) {
     const Vec4<T> Ud = model.C * ud;
     const Eigen::Matrix<T, kMaxUnits, 1> Q3 = vs.Q0 + vs.JQ * Ud;
-    if (loads_out) detail::FillLoads(model, e, Q3, Ud, tau, tau_full, loads_out);
+    if (loads_out) FillLoads(model, e, Q3, Ud, tau, tau_full, loads_out);
     if (power_out) {
       Vec4<T> f = tau_full + e.f_indep;
       for (int c = 0; c < nc; ++c) f += e.Phi.col(c) * Q3[c];
@@ -550,6 +571,17 @@ Vec4<T> ForwardDynamics(const RobotModel<T>& model, const Configuration<T>& q, c
     }
   }
   return ud;
+}
+
+}  // namespace detail
+
+// `power_out` receives the power of the motors, the friction and the pivot damping [W].
+template <typename T>
+Vec4<T> ForwardDynamics(const RobotModel<T>& model, const Configuration<T>& q, const Vec4<T>& u,
+                        const MotorInput<T>& in, Loads<T>* loads_out = nullptr, T* power_out = nullptr) {
+  detail::Eval<T> e;
+  detail::Evaluate(model, q, u, e);
+  return detail::ForwardFromEval(model, e, in, loads_out, power_out);
 }
 
 template <typename T>
@@ -603,8 +635,17 @@ InverseResult<T> InverseDynamics(const RobotModel<T>& model, const Configuration
       b[k] = bk;
     }
     Eigen::Matrix<T, Eigen::Dynamic, 1, 0, kMaxMotors, 1> I(nm);
-    if (nm == na) {
+    if (nm == na && nm == 2) {
+      const Eigen::Matrix<T, 2, 2> G2 = Gm.template topLeftCorner<2, 2>();
+      I = G2.inverse() * Eigen::Matrix<T, 2, 1>(b.template head<2>());
+    } else if (nm == na) {
       I = Gm.partialPivLu().solve(b);
+    } else if (nm > na && na == 3) {
+      const Eigen::Matrix<T, 3, 3> GG = Gm * Gm.transpose();
+      I = Gm.transpose() * (GG.inverse() * Eigen::Matrix<T, 3, 1>(b.template head<3>()));
+    } else if (nm > na && na == 2) {
+      const Eigen::Matrix<T, 2, 2> GG = Gm * Gm.transpose();
+      I = Gm.transpose() * (GG.inverse() * Eigen::Matrix<T, 2, 1>(b.template head<2>()));
     } else if (nm > na) {
       const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4> GG = Gm * Gm.transpose();
       I = Gm.transpose() * GG.partialPivLu().solve(b);
@@ -790,6 +831,12 @@ RobotModel<T> Assemble(const RobotDescription<T>& d) {
   m.desc = d;
   m.n_units = static_cast<int>(d.units.size());
   m.n_motors = static_cast<int>(d.drives.size());
+  for (int n = 0; n < m.n_units; ++n) {
+    using std::cos;
+    using std::sin;
+    m.heading_cos[n] = cos(d.units[n].heading_rad);
+    m.heading_sin[n] = sin(d.units[n].heading_rad);
+  }
   // Step 1: constraint rows over (u1, u2, u6), eliminated with pivots preferred u2, u6, u1.
   Eigen::Matrix<T, kMaxUnits, 3> A = Eigen::Matrix<T, kMaxUnits, 3>::Zero();
   Eigen::Matrix<double, kMaxUnits, 4> Crows = Eigen::Matrix<double, kMaxUnits, 4>::Zero();
@@ -869,6 +916,10 @@ RobotModel<T> Assemble(const RobotDescription<T>& d) {
     md.n = m.n;
     md.n_units = m.n_units;
     md.n_motors = m.n_motors;
+    for (int n = 0; n < m.n_units; ++n) {
+      md.heading_cos[n] = Value(m.heading_cos[n]);
+      md.heading_sin[n] = Value(m.heading_sin[n]);
+    }
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < 4; ++j) md.C(i, j) = Value(m.C(i, j));
     std::mt19937 gen(1);

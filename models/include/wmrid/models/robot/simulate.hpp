@@ -128,19 +128,20 @@ class RobotSimulator {
     for (int c = 0; c < nu; ++c) q.steer_rad[c] = y[4 + c];
     Vec4<double> u = Vec4<double>::Zero();
     for (int j = 0; j < model_.n; ++j) u[j] = y[4 + 2 * nu + j];
-    const Rates<double> r = ConfigurationRates(model_, q, u);
+    detail::Eval<double> e;
+    detail::Evaluate(model_, q, u, e);
     dy.assign(y.size(), 0.0);
     const double c = std::cos(y[2]), s = std::sin(y[2]);
-    dy[0] = r.U[0] * c - r.U[1] * s;
-    dy[1] = r.U[0] * s + r.U[1] * c;
-    dy[2] = r.U[2];
-    dy[3] = r.U[3];
+    dy[0] = e.U[0] * c - e.U[1] * s;
+    dy[1] = e.U[0] * s + e.U[1] * c;
+    dy[2] = e.U[2];
+    dy[3] = e.U[3];
     for (int k = 0; k < nu; ++k) {
-      dy[4 + k] = IsSteered(model_.desc.units[k].type) ? r.steer_radps[k] : 0.0;
-      dy[4 + nu + k] = r.wheel_radps[k];
+      dy[4 + k] = IsSteered(model_.desc.units[k].type) ? e.steer_rate[k] : 0.0;
+      dy[4 + nu + k] = e.rate[k];
     }
     double power = 0;
-    const Vec4<double> ud = ForwardDynamics(model_, q, u, in, static_cast<Loads<double>*>(nullptr), &power);
+    const Vec4<double> ud = detail::ForwardFromEval(model_, e, in, static_cast<Loads<double>*>(nullptr), &power);
     for (int j = 0; j < model_.n; ++j) dy[4 + 2 * nu + j] = ud[j];
     dy[4 + 2 * nu + model_.n] = power;
   }
