@@ -289,6 +289,33 @@ TEST_P(ShippedRobot, EnergyBalanceOver20s) {
   EXPECT_NEAR(E - E0, s.work_J, 1e-6 * scale) << "E0 " << E0 << " E " << E << " work " << s.work_J;
 }
 
+// Step 1 for fixed wheels at any heading: every contact of a drive or fixed wheel has no lateral
+// velocity for any independent speeds, and each wheel rate rolls its contact without slip.
+TEST(GenericModel, NonHolonomicConstraintsHoldAtAnyHeading) {
+  auto d = Load("concic3");
+  d.units[2].type = d.units[3].type = robot::UnitType::kFixed;
+  d.units[2].offset_m = d.units[3].offset_m = 0;
+  d.units[2].heading_rad = 0.5;
+  d.units[3].heading_rad = -0.5;  // both axles through one point on the drive axle
+  const RobotModel<double> m = robot::Assemble(d);
+  ASSERT_EQ(m.n, 2);  // one body speed and the swing
+  std::mt19937 gen(9);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Vec4<double> u(U(gen), U(gen), 0, 0);
+    const Vec4<double> Uf = m.C * u;
+    const auto rates = robot::ConfigurationRates(m, Configuration<double>(), u);
+    for (int c = 0; c < m.n_units; ++c) {
+      const auto& w = d.units[c];
+      const double vx = Uf[0] - w.y_m * Uf[2], vy = Uf[1] + w.x_m * Uf[2];
+      const double h = w.heading_rad;
+      EXPECT_NEAR(-std::sin(h) * vx + std::cos(h) * vy, 0.0, 1e-14) << w.name;
+      EXPECT_NEAR(w.radius_m * rates.wheel_radps[c], std::cos(h) * vx + std::sin(h) * vy, 1e-14) << w.name;
+    }
+    EXPECT_NE(Uf[2], 0.0);  // the motion left is a rotation about the axles' common point
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Descriptions, ShippedRobot,
                          ::testing::Values("concic3", "concic3_truth", "differential_drive", "tricycle", "omni",
                                            "skid_steer_4w"));

@@ -871,9 +871,12 @@ RobotModel<T> Assemble(const RobotDescription<T>& d) {
     }
     if (best < 0) continue;
     A.row(rank).swap(A.row(best));
-    A.row(rank) /= A(rank, col);
+    const T pivot = A(rank, col);
+    A.row(rank) /= pivot;
     for (int r = 0; r < rows; ++r) {
-      if (r != rank) A.row(r) -= A(r, col) * A.row(rank);
+      if (r == rank) continue;
+      const T factor = A(r, col);
+      A.row(r) -= factor * A.row(rank);
     }
     pivot_of_row[rank] = col;
     dependent[col] = true;
