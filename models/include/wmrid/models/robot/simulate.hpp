@@ -74,6 +74,7 @@ class RobotSimulator {
   void Reset(const SimState& s) {
     s_ = s;
     t_ = 0;
+    step_ = 0;
   }
   const SimState& state() const { return s_; }
   double time() const { return t_; }
@@ -115,8 +116,25 @@ class RobotSimulator {
     auto rhs = [&](const std::vector<double>& y, std::vector<double>& dy, double) { Derivative(y, in, dy); };
     namespace ode = boost::numeric::odeint;
     auto stepper = ode::make_controlled<ode::runge_kutta_dopri5<std::vector<double>>>(opt_.abs_tol, opt_.rel_tol);
-    ode::integrate_adaptive(stepper, rhs, x, t_, t_ + duration_s, duration_s / 4);
-    t_ += duration_s;
+    // The step size carries over from the last period (a restart at a quarter period is rejected
+    // and shrunk again every period on the stiffer robots).
+    const double t_end = t_ + duration_s;
+    double t = t_;
+    double dt = step_ > 0 ? step_ : duration_s / 4;
+    for (int guard = 0; t < t_end && guard < 10000000; ++guard) {
+      const bool last = t + dt >= t_end;
+      double h = last ? t_end - t : dt;
+      const double t_before = t;
+      if (stepper.try_step(rhs, x, t, h) == ode::success) {
+        if (!last) dt = h;  // the proposal for the next step
+        if (last) t = t_end;
+      } else {
+        dt = h;
+        t = t_before;
+      }
+    }
+    step_ = dt;
+    t_ = t_end;
     Unpack(x, &s_);
   }
 
@@ -171,6 +189,7 @@ class RobotSimulator {
   SimOptions opt_;
   SimState s_;
   double t_ = 0;
+  double step_ = 0;  // last proposed step [s], 0 before the first
   std::array<double, kMaxUnits> wheel_cpr_{}, steer_cpr_{};
   double swing_cpr_ = 0;
 };
