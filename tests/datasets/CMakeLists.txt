@@ -9,3 +9,4 @@ wmrid_test(datasets_test
   DEPS wmrid::datasets)
 wmrid_test(concic3_test SOURCES concic3_test.cpp DEPS wmrid::datasets wmrid::control wmrid::models)
 wmrid_test(import_test SOURCES import_test.cpp DEPS wmrid::datasets)
+wmrid_test(robot_description_test SOURCES robot_description_test.cpp DEPS wmrid::datasets wmrid::models)
