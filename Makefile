@@ -30,7 +30,7 @@ test: build
 # no tests, apps or benchmarks.
 fuzz-smoke: deps
 	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=clang++-14 -DWMRID_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	      -DWMRID_BUILD_BENCH=OFF -DBUILD_TESTING=OFF
+	      -DWMRID_BUILD_BENCH=OFF -DBUILD_TESTING=OFF -DWMRID_PYTHON=OFF
 	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target wmrid_fuzz_all
 	cd $(FUZZ_BUILD) && ctest -L fuzz --output-on-failure -j$(JOBS)
 

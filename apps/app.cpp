@@ -35,9 +35,6 @@ int RunCommandLine(int argc, char** argv) {
   } catch (const wmrid::NoUsableResult& e) {
     std::fprintf(stderr, "wmrid: no usable result: %s\n", e.what());
     return kExitNoResult;
-  } catch (const NoResult& e) {
-    std::fprintf(stderr, "wmrid: no usable result: %s\n", e.what());
-    return kExitNoResult;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "wmrid: internal error: %s\n", e.what());
     return kExitInternal;

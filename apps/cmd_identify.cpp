@@ -54,7 +54,13 @@ std::string UniqueName(const std::string& path, std::set<std::string>* taken) {
 }
 
 // Outputs must be writable before any work is done (and nothing is written on error).
-void CheckOutputs(const IdentifyArgs& a) {
+void CheckOutputs(const IdentifyArgs& a, const std::vector<std::string>& logs) {
+  std::vector<NamedPath> inputs = {{"--params", a.params}, {"--calibration", a.calibration}, {"--config", a.config}};
+  for (const auto& l : logs) inputs.push_back({"--log", l});
+  for (const auto& h : a.hold_out) inputs.push_back({"--hold-out", h});
+  std::vector<NamedPath> folders;
+  if (!a.report.empty()) folders.push_back({"--report", a.report});
+  CheckOutputsAreNotInputs(inputs, {{"--out", a.out}}, folders);
   std::error_code ec;
   const fs::path out_dir = fs::path(a.out).parent_path();
   if (!out_dir.empty() && !fs::is_directory(out_dir, ec))
@@ -77,9 +83,10 @@ id::IdentifyRequest ReadRequest(const IdentifyArgs& a) {
   rq.validate = a.validate || !a.report.empty();
   rq.sources = {a.params, a.calibration, a.config};
   id::CheckConfig(rq.reference, rq.config, rq.method, rq.config_name);
-  CheckOutputs(a);
+  const std::vector<std::string> logs = CollectLogs(a);
+  CheckOutputs(a, logs);
   std::set<std::string> taken;
-  for (const auto& p : CollectLogs(a)) rq.runs.push_back({"", ReadRunLog(p)}), rq.runs.back().name = UniqueName(p, &taken);
+  for (const auto& p : logs) rq.runs.push_back({"", ReadRunLog(p)}), rq.runs.back().name = UniqueName(p, &taken);
   for (const auto& p : a.hold_out) rq.hold_out.push_back({"", ReadRunLog(p)}), rq.hold_out.back().name = UniqueName(p, &taken);
   return rq;
 }
@@ -131,12 +138,7 @@ std::vector<std::pair<std::string, plot::Figure>> Figures(const id::IdentifyResu
 
 void RunIdentify(const IdentifyArgs& a) {
   const id::IdentifyRequest rq = ReadRequest(a);
-  id::IdentifyResult r;
-  try {
-    r = id::Identify(rq);
-  } catch (const id::NoResult& e) {
-    throw NoResult(e.what());
-  }
+  const id::IdentifyResult r = id::Identify(rq);
   // The library's JSON with the parameter file's path after "current".
   const nlohmann::ordered_json library_json = id::ToJson(r);
   nlohmann::ordered_json j;

@@ -44,6 +44,7 @@ void RunRun(RunArgs& a, const std::string& command_line) {
   q.controller_params = ReadParams(a.controller_params);
   if (!a.calibration.empty()) ApplyParamOverlay(a.calibration, q.controller_params);
   q.reference = LoadReference(a.trajectory);
+  q.reference_source = a.trajectory;
   q.plant_source = a.plant;
   q.controller_source = a.controller_params;
   q.calibration_source = a.calibration;

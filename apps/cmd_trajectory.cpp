@@ -24,6 +24,7 @@ void RunTrajectory(TrajArgs& a, const std::string& command) {
   }
   control::TrajectoryRequest& q = a.q;
   q.reference = LoadReference(a.trajectory);
+  q.reference_source = a.trajectory;
   if (!a.params.empty()) {
     q.params = ReadParams(a.params);
     if (!a.calibration.empty()) ApplyParamOverlay(a.calibration, *q.params);

@@ -28,14 +28,15 @@ def main():
     args = ap.parse_args()
 
     # 1. Calibration: the amplifier lines, no-load curves and torque constants of the bench files.
-    cal = wmrid.calibrate_all(f"{args.data}/calibration")
+    cal_file = args.out.rsplit(".", 1)[0] + "_calibration.yaml"
+    cal = wmrid.calibrate_all(f"{args.data}/calibration", out=cal_file)
     for name, fit in cal["fits"].items():
         if name.endswith("torque_constant_Nm_per_A"):
             print(f"{name} = {fit['value']:.5f} +- {fit['std']:.5f}")
 
     # 2. Identification: one joint equation-error fit of every logged run.
     logs = sorted(str(p) for p in __import__("pathlib").Path(f"{args.data}/runs").glob("*.csv"))
-    result = wmrid.identify(f"{args.data}/nominal.yaml", cal, logs)
+    result = wmrid.identify(f"{args.data}/nominal.yaml", cal_file, logs)
     print(f"{'parameter':40s} {'nominal':>10s} {'identified':>12s} {'sigma':>10s}")
     for name, e in result["parameters"].items():
         if e.get("std") is not None and e["std"] > 0:

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The test suite under AddressSanitizer + UndefinedBehaviorSanitizer (issue 7), in build-asan.
-# Called by .ci/run after the normal `make test`; prints the wall time of each step.
+# Called by .ci/run after the normal `make test`; prints the wall time of each step. The Python
+# module is left out: it would load into an uninstrumented interpreter, where the ASan runtime
+# cannot come first.
 #   scripts/ci-sanitize.sh            configure, build, test
 #   BUILD=dir JOBS=n scripts/ci-sanitize.sh
 set -euo pipefail
@@ -27,7 +29,7 @@ step() {
 # libceres allocates and our instrumented code frees then look like heap-buffer-overflows inside
 # Eigen::internal::handmade_aligned_free (ceres::GradientChecker results). glibc's and ASan's
 # malloc are 16-byte aligned on x86-64, so tell Eigen so and both sides agree again.
-step configure cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWMRID_SANITIZE=ON -DWMRID_BUILD_BENCH=OFF \
+step configure cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWMRID_SANITIZE=ON -DWMRID_BUILD_BENCH=OFF -DWMRID_PYTHON=OFF \
   -DCMAKE_CXX_FLAGS=-DEIGEN_MALLOC_ALREADY_ALIGNED=1
 step build cmake --build "$BUILD" -j"$JOBS"
 step test bash -c "cd '$BUILD' && ctest --output-on-failure -j'$JOBS' --timeout 1800"

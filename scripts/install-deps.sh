@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev
   libsqlite3-dev libzstd-dev liblz4-dev
+  pybind11-dev python3-dev python3-pytest python3-numpy python3-matplotlib
 )
 
 missing=()

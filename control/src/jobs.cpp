@@ -116,7 +116,8 @@ RunOutcome RunController(const RunRequest& q) {
   try {
     RunSamples(ref.duration_s(), plant.control.period_s, q.settle_s);
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument("--trajectory " + ref.name() + " with --settle " + Show(q.settle_s) + ": " + e.what());
+    throw std::invalid_argument("--trajectory " + (q.reference_source.empty() ? ref.name() : q.reference_source) +
+                                " with --settle " + Show(q.settle_s) + ": " + e.what());
   }
 
   RunOutcome out;
@@ -218,7 +219,7 @@ TrajectoryReport DescribeTrajectory(const TrajectoryRequest& q) {
     const double rows = std::ceil(q.reference->duration_s() / out.period_s - 1e-9) + 1;
     if (!(rows <= kMaxTableRows)) {
       std::ostringstream os;
-      os << "--out: trajectory " << q.reference->name() << " of " << q.reference->duration_s() << " s at a period of "
+      os << "--out: trajectory " << (q.reference_source.empty() ? q.reference->name() : q.reference_source) << " of " << q.reference->duration_s() << " s at a period of "
          << out.period_s << " s would be " << rows << " rows (about " << rows * 300 / 1e9
          << " GB of text), more than the limit of " << kMaxTableRows
          << " rows (check --period and the trajectory's duration)";
@@ -236,7 +237,11 @@ TrajectoryReport DescribeTrajectory(const TrajectoryRequest& q) {
     FeasibilityOptions fo;
     fo.friction_coefficient = q.friction_coefficient;
     fo.dac_range_V = cfg->sensors.dac_range_V;
-    out.feasibility = CheckFeasibility(cfg->physical, ref, fo);
+    try {
+      out.feasibility = CheckFeasibility(cfg->physical, ref, fo);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument((q.reference_source.empty() ? ref.name() : q.reference_source) + ": " + e.what());
+    }
   }
   if (q.table) out.table_csv = TableCsv(ref, cfg ? &*cfg : nullptr, out.period_s, q.command_line);
   return out;

@@ -7,11 +7,18 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include <filesystem>
+
+#include "wmrid/calibration/calibrate.hpp"
 #include "wmrid/control/output.hpp"
+#include "wmrid/identification/json.hpp"
+#include "wmrid/identification/pipeline.hpp"
+#include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/datasets/csv.hpp"
 #include "wmrid/datasets/error.hpp"
 #include "wmrid/datasets/json.hpp"
@@ -162,6 +169,72 @@ py::dict CompareParams(const std::string& plant, const std::string& before, cons
   return d;
 }
 
+// `calibrate all` on a folder: its AMP_*.csv and Set_*.csv; `out` (optional) gets the calibration file.
+py::dict CalibrateAll(const std::string& folder, const std::optional<std::string>& out, bool allow_missing) {
+  namespace fs = std::filesystem;
+  if (!fs::is_directory(folder)) throw InputError(folder, 0, 0, "", "not a folder");
+  calibration::CalibrateRequest q;
+  std::vector<std::string> amps, sets;
+  for (const auto& e : fs::directory_iterator(folder)) {
+    const std::string n = e.path().filename().string();
+    const bool csv = e.is_regular_file() && e.path().extension() == ".csv";
+    if (csv && n.rfind("AMP_", 0) == 0) amps.push_back(e.path().string());
+    else if (csv && n.rfind("Set_", 0) == 0) sets.push_back(e.path().string());
+    else q.not_used.push_back(e.path().string());
+  }
+  std::sort(amps.begin(), amps.end());
+  std::sort(sets.begin(), sets.end());
+  std::sort(q.not_used.begin(), q.not_used.end());
+  if (amps.empty() && sets.empty()) throw InputError(folder, 0, 0, "", "no AMP_*.csv or Set_*.csv files");
+  for (const auto& f : amps) q.amplifiers.push_back(calibration::ReadAmplifierData(f));
+  for (const auto& f : sets) q.noload.push_back(calibration::ReadNoloadData(f, 0, 0));
+  q.require_every_drive = true;
+  q.allow_missing = allow_missing;
+  const calibration::CalibrateResult r = calibration::Calibrate(q);
+  Json outputs = Json::object();
+  if (out) {
+    CheckOutputsAreNotInputs({}, {{"out", *out}});
+    calibration::WriteCalibration(*out, r);
+    outputs["calibration"] = *out;
+  }
+  return ToPython(calibration::ToJson(r, outputs));
+}
+
+py::dict IdentifyLogs(const std::string& params, const std::string& calibration, const std::vector<std::string>& logs,
+                      const std::optional<std::string>& config, const std::string& method,
+                      const std::optional<std::string>& current, const std::vector<std::string>& hold_out,
+                      bool validate) {
+  namespace fs = std::filesystem;
+  id::IdentifyRequest rq;
+  rq.reference = ReadParams(params);
+  ApplyParamOverlay(calibration, rq.reference);
+  rq.config = config ? id::ReadIdentifyConfig(*config) : id::DefaultConfig();
+  if (current) {
+    if (*current != "dac" && *current != "readback") throw std::invalid_argument("current: 'dac' or 'readback'");
+    rq.config.current = *current == "dac" ? id::CurrentSource::kDac : id::CurrentSource::kReadback;
+  }
+  if (method != "equation-error" && method != "output-error") {
+    throw std::invalid_argument("method: 'equation-error' or 'output-error', not '" + method + "'");
+  }
+  rq.config_name = config.value_or("default config");
+  rq.method = method == "output-error" ? id::Method::kOutputError : id::Method::kEquationError;
+  rq.validate = validate;
+  rq.sources = {params, calibration, config.value_or("")};
+  id::CheckConfig(rq.reference, rq.config, rq.method, rq.config_name);
+  if (logs.empty()) throw std::invalid_argument("logs: no run log to fit");
+  std::vector<std::string> names;
+  auto name_of = [&names](const std::string& path) {
+    std::string base = fs::path(path).stem().string(), name = base;
+    for (int i = 2; std::find(names.begin(), names.end(), name) != names.end(); ++i) name = base + "_" + std::to_string(i);
+    names.push_back(name);
+    return name;
+  };
+  for (const auto& p : logs) rq.runs.push_back({name_of(p), ReadRunLog(p)});
+  for (const auto& p : hold_out) rq.hold_out.push_back({name_of(p), ReadRunLog(p)});
+  py::dict d = ToPython(id::ToJson(id::Identify(rq)));
+  return d;
+}
+
 }  // namespace
 }  // namespace wmrid::python
 
@@ -189,6 +262,15 @@ PYBIND11_MODULE(_wmrid, m) {
         py::arg("calibration") = py::none(), py::arg("settle_s") = 0.0, py::arg("no_load") = false,
         py::arg("initial_swing_rad") = 0.0,
         "The plant under a DAC command table, open loop (the JSON of `wmrid simulate`, plus the run log as 'log').");
+  m.def("calibrate_all", &CalibrateAll, py::arg("folder"), py::arg("out") = py::none(),
+        py::arg("allow_missing") = false,
+        "Every AMP_*.csv and Set_*.csv of a bench folder (the JSON of `wmrid calibrate all`); `out` gets the "
+        "calibration file.");
+  m.def("identify", &IdentifyLogs, py::arg("params"), py::arg("calibration"), py::arg("logs"),
+        py::arg("config") = py::none(), py::arg("method") = "equation-error", py::arg("current") = py::none(),
+        py::arg("hold_out") = std::vector<std::string>{}, py::arg("validate") = false,
+        "Identify the parameters from run logs (the JSON of `wmrid identify`): `params` and `calibration` are "
+        "parameter files, `logs` the run logs fitted jointly, `hold_out` logs for validation only.");
   m.def("compare", &CompareParams, py::arg("plant"), py::arg("before"), py::arg("after"),
         py::arg("trajectories") = std::vector<std::string>{"SL_1", "SL_2", "LC_1", "LC_2"},
         py::arg("controllers") = std::vector<std::string>{"PD", "FF", "CT"}, py::arg("seed") = 1,

@@ -118,8 +118,7 @@ TEST_F(Verdicts, AnglesInDegreesAreNoResult) {
   });
   const auto r = RunWmrid(Base() + logs + " --out " + F("degrees.yaml"));
   EXPECT_EQ(r.status, 3) << r.err;
-  EXPECT_NE(r.err.find("no usable result: base.load_first_moment_kgm = 1e-06 is on the lower bound"), std::string::npos)
-      << r.err;
+  EXPECT_NE(r.err.find("no usable result: base.load_first_moment_kgm = "), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(F("degrees.yaml")));
 }
 

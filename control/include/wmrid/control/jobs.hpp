@@ -37,6 +37,7 @@ struct RunRequest {
   RobotConfig plant;                 // the plant; its load is replaced by the reference's
   RobotConfig controller_params;     // what the controller is built from (calibration applied)
   std::optional<Reference> reference;
+  std::string reference_source;      // how the caller named it (a preset or a file), for messages
   ControllerKind controller = ControllerKind::kPD;
   Gains gains = kThesisGains;
   std::uint64_t seed = 1;
@@ -71,6 +72,7 @@ RunOutcome RunController(const RunRequest& request);
 
 struct TrajectoryRequest {
   std::optional<Reference> reference;
+  std::string reference_source;       // how the caller named it (a preset or a file), for messages
   std::optional<RobotConfig> params;  // feasibility and the joint table need one
   std::string params_source;
   std::optional<double> period_s;     // table period (default: the parameter set's, else 0.1 s)

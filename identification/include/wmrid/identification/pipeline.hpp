@@ -13,15 +13,14 @@
 #include <vector>
 
 #include "wmrid/datasets/params_io.hpp"
+#include "wmrid/datasets/error.hpp"
 #include "wmrid/datasets/run_log.hpp"
 #include "wmrid/identification/identify.hpp"
 
 namespace wmrid::id {
 
 // No usable result (exit 3): what() says why.
-struct NoResult : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using NoResult = ::wmrid::NoUsableResult;
 
 // Warning kinds (an API: the JSON's warnings[].kind), each with its meaning. What is not usable
 // is no warning but NoResult: an estimate on a bound of its domain, a sigma above an estimate's
