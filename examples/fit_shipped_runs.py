@@ -6,11 +6,12 @@ inertial, tire-friction and load parameters from the logged runs, then look at o
 signals and the identified estimates against the nominal and the (synthetic) truth.
 
     make build
-    PYTHONPATH=build/python /usr/bin/python3 examples/fit_shipped_runs.py [--out fit.png]
+    PYTHONPATH=build/python /usr/bin/python3 examples/fit_shipped_runs.py [--out out/fit_shipped_runs.png]
 
 Run it from the project root (the shipped data are named relative to it).
 """
 import argparse
+import pathlib
 
 import matplotlib
 
@@ -24,8 +25,9 @@ import wmrid  # noqa: E402
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--data", default="datasets/concic3")
-    ap.add_argument("--out", default="fit_shipped_runs.png")
+    ap.add_argument("--out", default="out/fit_shipped_runs.png")
     args = ap.parse_args()
+    pathlib.Path(args.out).parent.mkdir(parents=True, exist_ok=True)
 
     # 1. Calibration: the amplifier lines, no-load curves and torque constants of the bench files.
     cal_file = args.out.rsplit(".", 1)[0] + "_calibration.yaml"
@@ -35,7 +37,7 @@ def main():
             print(f"{name} = {fit['value']:.5f} +- {fit['std']:.5f}")
 
     # 2. Identification: one joint equation-error fit of every logged run.
-    logs = sorted(str(p) for p in __import__("pathlib").Path(f"{args.data}/runs").glob("*.csv"))
+    logs = sorted(str(p) for p in pathlib.Path(f"{args.data}/runs").glob("*.csv"))
     result = wmrid.identify(f"{args.data}/nominal.yaml", cal_file, logs)
     print(f"{'parameter':40s} {'nominal':>10s} {'identified':>12s} {'sigma':>10s}")
     for name, e in result["parameters"].items():
