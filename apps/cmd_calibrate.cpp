@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "common.hpp"
+#include "folder_jobs.hpp"
 #include "option_checks.hpp"
 #include "wmrid/calibration/bench_generator.hpp"
 #include "wmrid/calibration/calibrate.hpp"
@@ -66,9 +67,9 @@ void CheckOutputs(const CommonOptions& o, const std::vector<NamedPath>& inputs) 
   }
 }
 
-// Reads the files, fits, then writes the figures and the calibration file and prints.
-void Calibrate(CommonOptions& o, const std::vector<std::string>& amps, const std::vector<std::string>& sets,
-               const std::vector<NamedPath>& inputs) {
+// Reads the files, fits, then writes the figures and the calibration file; prints unless `quiet`.
+cal::CalibrateResult Calibrate(CommonOptions& o, const std::vector<std::string>& amps, const std::vector<std::string>& sets,
+                               const std::vector<NamedPath>& inputs, bool quiet = false) {
   CheckOutputs(o, inputs);
   cal::CalibrateRequest& q = o.q;
   for (const auto& f : amps) q.amplifiers.push_back(cal::ReadAmplifierData(f));
@@ -79,7 +80,7 @@ void Calibrate(CommonOptions& o, const std::vector<std::string>& amps, const std
   q.amplifier.hysteresis = !o.no_hysteresis;
   const cal::CalibrateResult r = cal::Calibrate(q);
   for (const auto& w : r.warnings) Progress("wmrid: warning: " + w);
-  if (!r.not_used.empty()) {
+  if (!r.not_used.empty() && !quiet) {
     std::string list;
     for (const auto& u : r.not_used) list += "\n  " + u;
     Progress("calibrate all: not used (it reads AMP_*.csv and Set_*.csv only):" + list);
@@ -106,16 +107,18 @@ void Calibrate(CommonOptions& o, const std::vector<std::string>& amps, const std
     cal::WriteCalibration(o.out, r);
     outputs["calibration"] = o.out;
   }
+  if (quiet) return r;
   if (o.json) {
     PrintJson(cal::ToJson(r, outputs));
   } else {
     Say(false, cal::FormatText(r));
     if (!o.out.empty()) Say(false, "wrote " + o.out + "\n");
   }
+  return r;
 }
 
 // `calibrate all`: the folder's AMP_*.csv and Set_*.csv; every other entry is listed as not used.
-void CalibrateFolder(CommonOptions& o, const std::string& dir) {
+cal::CalibrateResult CalibrateFolder(CommonOptions& o, const std::string& dir, bool quiet = false) {
   std::vector<std::string> amps, sets;
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string n = e.path().filename().string();
@@ -132,13 +135,21 @@ void CalibrateFolder(CommonOptions& o, const std::string& dir) {
   for (const auto& s : Inputs(sets, "--dir")) inputs.push_back(s);
   o.q.require_every_drive = true;
   try {
-    Calibrate(o, amps, sets, inputs);
+    return Calibrate(o, amps, sets, inputs, quiet);
   } catch (const std::invalid_argument& e) {
     throw BadArgument("--dir " + dir + ": " + e.what());
   }
 }
 
 }  // namespace
+
+calibration::CalibrateResult CalibrateBenchFolder(const std::string& dir, const std::string& out,
+                                                  const std::string& plot_dir) {
+  CommonOptions o;
+  o.out = out;
+  o.plot_dir = plot_dir;
+  return CalibrateFolder(o, dir, true);
+}
 
 void AddCalibrateCommand(CLI::App& app) {
   CLI::App* cal_cmd = app.add_subcommand("calibrate", "bench calibrations of thesis Appendix B: amplifier lines, "

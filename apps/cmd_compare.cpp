@@ -1,5 +1,5 @@
 // wmrid compare: re-score PD / FF / CT built from "before" and "after" parameters against the
-// oracle (controllers from the plant's own parameters), same plant, same seeds (issue 6).
+// oracle (controllers from the plant's own parameters), same plant, same seeds.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "common.hpp"
+#include "folder_jobs.hpp"
 #include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/datasets/error.hpp"
 #include "wmrid/datasets/params_io.hpp"
@@ -136,9 +137,16 @@ std::vector<std::pair<std::string, plot::Figure>> Figures(const id::IdentifyResu
   return figures;
 }
 
-void RunIdentify(const IdentifyArgs& a) {
+struct IdentifyOutputs {
+  id::IdentifyResult result;
+  std::string json_text, text;
+};
+
+// Reads, identifies, and writes the parameter file (and the report folder); prints nothing.
+IdentifyOutputs IdentifyAndWrite(const IdentifyArgs& a) {
   const id::IdentifyRequest rq = ReadRequest(a);
-  const id::IdentifyResult r = id::Identify(rq);
+  IdentifyOutputs o{id::Identify(rq), "", ""};
+  const id::IdentifyResult& r = o.result;
   // The library's JSON with the parameter file's path after "current".
   const nlohmann::ordered_json library_json = id::ToJson(r);
   nlohmann::ordered_json j;
@@ -146,7 +154,7 @@ void RunIdentify(const IdentifyArgs& a) {
     j[key] = value;
     if (key == "current") j["out"] = a.out;
   }
-  const std::string text = id::TextReport(r);
+  o.text = id::TextReport(r);
 
   // Figures are rendered before anything is written, so a plotting failure leaves no output.
   std::vector<std::pair<std::string, plot::Figure>> figures;
@@ -157,24 +165,39 @@ void RunIdentify(const IdentifyArgs& a) {
   // Write: the parameter file is formatted first (so a bad value fails before any file exists),
   // the report next, the parameter file last; each file whole-then-rename.
   (void)FormatParams(r.fit.identified, fs::path(a.out).extension().string(), &r.fit.identified_std);
-  const std::string json_text = j.dump(2) + "\n";
+  o.json_text = j.dump(2) + "\n";
   if (!a.report.empty()) {
     fs::create_directories(a.report);
-    WriteFileAtomic((fs::path(a.report) / "identification.json").string(), json_text);
-    WriteFileAtomic((fs::path(a.report) / "identification.txt").string(), text);
+    WriteFileAtomic((fs::path(a.report) / "identification.json").string(), o.json_text);
+    WriteFileAtomic((fs::path(a.report) / "identification.txt").string(), o.text);
     for (const auto& f : figures) plot::SavePng(f.second, (fs::path(a.report) / f.first).string());
   }
   WriteParams(a.out, r.fit.identified, &r.fit.identified_std);
+  return o;
+}
 
+void RunIdentify(const IdentifyArgs& a) {
+  const IdentifyOutputs o = IdentifyAndWrite(a);
   if (a.json) {
-    std::fputs(json_text.c_str(), stdout);
-    Say(true, text);
+    std::fputs(o.json_text.c_str(), stdout);
+    Say(true, o.text);
   } else {
-    Say(false, text + "\nidentified parameters: " + a.out + (a.report.empty() ? "" : "\nreport: " + a.report) + "\n");
+    Say(false, o.text + "\nidentified parameters: " + a.out + (a.report.empty() ? "" : "\nreport: " + a.report) + "\n");
   }
 }
 
 }  // namespace
+
+id::IdentifyResult IdentifyLogFolder(const std::string& params, const std::string& calibration,
+                                     const std::string& log_dir, const std::string& out, const std::string& report) {
+  IdentifyArgs a;
+  a.params = params;
+  a.calibration = calibration;
+  a.log_dir = log_dir;
+  a.out = out;
+  a.report = report;
+  return IdentifyAndWrite(a).result;
+}
 
 void AddIdentifyCommand(CLI::App& app) {
   auto args = std::make_shared<IdentifyArgs>();

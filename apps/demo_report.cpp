@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <map>
 #include <opencv2/core.hpp>
-#include <regex>
 #include <sstream>
 
 #include "wmrid/datasets/atomic_file.hpp"
@@ -77,13 +76,14 @@ std::string FormatSummaryTable(const SummaryTable& t) {
   return os.str();
 }
 
-SummaryTable CalibrationSummary(const RobotConfig& nominal, const RobotConfig& truth, const std::string& file) {
+SummaryTable CalibrationSummary(const RobotConfig& nominal, const RobotConfig& truth, const std::string& file,
+                                const std::string& label) {
   RobotConfig fitted = nominal;
   ParamStd st;
   ApplyParamOverlay(file, fitted, &st);
   const auto n = Flatten(nominal), t = Flatten(truth), f = Flatten(fitted);
   SummaryTable tab;
-  tab.title = "Calibration: bench coefficients +- sigma (" + file + ")";
+  tab.title = "Calibration: bench coefficients +- sigma (" + label + ")";
   tab.header = {"coefficient", "thesis App. B", "truth (synthetic)", "fitted", "sigma", "z vs App. B", "z vs truth"};
   for (const auto& [key, sigma] : FlattenStd(st)) {
     if (key.find("peak_current") != std::string::npos) continue;
@@ -96,47 +96,22 @@ SummaryTable CalibrationSummary(const RobotConfig& nominal, const RobotConfig& t
   return tab;
 }
 
-SummaryTable IdentificationSummary(const RobotConfig& nominal, const RobotConfig& truth, const std::string& file,
-                                   const std::string& json, std::vector<std::string>* remarks) {
-  ParamStd st;
-  const RobotConfig id = ReadParams(file, &st);
+SummaryTable IdentificationSummary(const RobotConfig& nominal, const RobotConfig& truth, const id::IdentifyResult& r,
+                                   const std::string& label, std::vector<std::string>* remarks) {
+  const ParamStd& st = r.fit.identified_std;
+  const RobotConfig& id = r.fit.identified;
   const auto n = Flatten(nominal), t = Flatten(truth), v = Flatten(id);
   SummaryTable tab;
-  tab.title = "Identification: parameters +- sigma (" + file + ")";
+  tab.title = "Identification: parameters +- sigma (" + label + ")";
   tab.header = {"parameter", "nominal", "truth", "identified", "sigma", "error vs truth", "z vs truth"};
-  // Base combinations first (from the JSON when it has them, for their sigma).
+  // Base combinations first, with the sigma the identification gives them.
   std::map<std::string, std::pair<double, double>> json_params;
-  if (!json.empty() && std::filesystem::exists(json)) {
-    try {
-      // OpenCV's JSON parser rejects `null` (written for values that are not finite): read them as strings.
-      const std::string text = std::regex_replace(ReadFileBytes(json), std::regex("\\bnull\\b"), "\"null\"");
-      cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_JSON);
-      for (const char* section : {"parameters", "base"}) {
-        const cv::FileNode params = fs[section];
-        if (!params.isMap()) continue;
-        for (auto it = params.begin(); it != params.end(); ++it) {
-          const cv::FileNode p = *it;
-          if (p.isMap() && p["value"].isReal() && (p["std"].isReal() || p["std"].isInt()))
-            json_params[p.name()] = {static_cast<double>(p["value"]), static_cast<double>(p["std"])};
-        }
-      }
-      const cv::FileNode ni = fs["not_identifiable"];
-      if (ni.isSeq() && remarks)
-        for (auto it = ni.begin(); it != ni.end(); ++it) {
-          const cv::FileNode e = *it;
-          if (e.isString()) remarks->push_back("not identifiable from these runs (held at its nominal value): " +
-                                                static_cast<std::string>(e));
-          else if (e.isMap() && e["name"].isString())
-            remarks->push_back("not identifiable from these runs: " + static_cast<std::string>(e["name"]) +
-                               (e["reason"].isString() ? " (" + static_cast<std::string>(e["reason"]) + ")" : ""));
-        }
-      const cv::FileNode warn = fs["warnings"];
-      if (warn.isSeq() && remarks)
-        for (auto it = warn.begin(); it != warn.end(); ++it)
-          if ((*it).isString()) remarks->push_back(static_cast<std::string>(*it));
-    } catch (const cv::Exception&) {
-      if (remarks) remarks->push_back("(could not read " + json + ")");
-    }
+  for (const auto* estimates : {&r.fit.parameters, &r.fit.base})
+    for (const auto& e : *estimates) json_params[e.name] = {e.value, e.std};
+  if (remarks) {
+    for (const auto& name : r.not_identifiable)
+      remarks->push_back("not identifiable from these runs (held at its nominal value): " + name);
+    for (const auto& w : r.warnings) remarks->push_back(w.kind + ": " + w.message);
   }
   struct Base {
     const char* name;
@@ -168,7 +143,7 @@ SummaryTable IdentificationSummary(const RobotConfig& nominal, const RobotConfig
 SummaryTable TrackingSummary(const CompareResult& r, const CompareOptions& o) {
   SummaryTable tab;
   tab.title = "Tracking: RMS path-length error [mm], controllers from nominal (before), identified (after), truth (oracle)";
-  tab.header = {"trajectory", "controller", "before", "after", "oracle", "after/before", "after/oracle", "issue-6 check"};
+  tab.header = {"trajectory", "controller", "before", "after", "oracle", "after/before", "after/oracle", "acceptance"};
   for (const auto& t : o.trajectories) {
     for (const auto& c : o.controllers) {
       const CompareRun* b = r.Find(t, c, ParamSet::kBefore);
@@ -186,7 +161,7 @@ SummaryTable TrackingSummary(const CompareResult& r, const CompareOptions& o) {
       tab.rows.push_back({t, c, Num(1e3 * eb, 3), Num(1e3 * ea, 3), Num(1e3 * eq, 3), rb, ra, check});
     }
   }
-  tab.notes.push_back("checks (issue 6): FF after <= before/3 and after <= max(1.15 oracle, oracle + 2 mm); CT after <= "
+  tab.notes.push_back("acceptance: FF after <= before/3 and after <= max(1.15 oracle, oracle + 2 mm); CT after <= "
                       "max(1.15 oracle, oracle + 2 mm); same seeds for the three parameter sets");
   return tab;
 }

@@ -8,6 +8,7 @@
 
 #include "wmrid/control/compare.hpp"
 #include "wmrid/datasets/params_io.hpp"
+#include "wmrid/identification/pipeline.hpp"
 
 namespace wmrid::app {
 
@@ -22,16 +23,16 @@ std::string FormatSummaryTable(const SummaryTable& t);
 
 // Fitted bench coefficients +- sigma against the thesis's Appendix B values (nominal) and the
 // synthetic generator's truth.
+// `label` names the file in the table's title.
 SummaryTable CalibrationSummary(const RobotConfig& nominal, const RobotConfig& truth,
-                                const std::string& calibration_file);
+                                const std::string& calibration_file, const std::string& label);
 
 // Identified parameters (those with a sigma in the identified file, and the base combinations)
-// against nominal and truth. `identification_json` may be empty.
-SummaryTable IdentificationSummary(const RobotConfig& nominal, const RobotConfig& truth,
-                                   const std::string& identified_file, const std::string& identification_json,
-                                   std::vector<std::string>* remarks);
+// against nominal and truth, from the identification's result.
+SummaryTable IdentificationSummary(const RobotConfig& nominal, const RobotConfig& truth, const id::IdentifyResult& result,
+                                   const std::string& label, std::vector<std::string>* remarks);
 
-// RMS path error before / after / oracle per trajectory and controller, with the issue-6 checks.
+// RMS path error before / after / oracle per trajectory and controller, with the acceptance checks (FF to a third of its nominal error and near the oracle, CT near the oracle).
 SummaryTable TrackingSummary(const CompareResult& r, const CompareOptions& o);
 
 struct ReportInputs {

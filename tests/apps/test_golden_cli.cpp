@@ -110,3 +110,18 @@ TEST(GoldenCompare, FindsAChangedNumberAndChangedText) {
 
 }  // namespace
 }  // namespace wmrid::test
+
+namespace wmrid::test {
+namespace {
+
+// The demo writes into a temporary folder renamed at the end: a failure half-way leaves nothing.
+TEST(Demo, AFailedDemoLeavesNoFolderBehind) {
+  const auto dir = ScratchDir("demo_fails");
+  const CliResult r = RunWmrid("demo --data " + (dir / "no_such_data").string() + " --out " + (dir / "demo").string());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("no_such_data/nominal.yaml"), std::string::npos) << r.err;
+  EXPECT_TRUE(std::filesystem::is_empty(dir)) << "left behind: " << std::filesystem::directory_iterator(dir)->path();
+}
+
+}  // namespace
+}  // namespace wmrid::test
