@@ -23,7 +23,9 @@
 #include "wmrid/datasets/error.hpp"
 #include "wmrid/datasets/json.hpp"
 #include "wmrid/datasets/params_io.hpp"
+#include "wmrid/datasets/robot_description.hpp"
 #include "wmrid/datasets/run_log.hpp"
+#include "wmrid/models/robot/assembly.hpp"
 
 namespace py = pybind11;
 
@@ -75,7 +77,7 @@ RobotConfig ReadWithCalibration(const std::string& params, const std::optional<s
 }
 
 py::dict Trajectory(const std::string& trajectory, const std::optional<std::string>& params,
-                    const std::optional<std::string>& calibration, double period_s, double mu, bool stretch,
+                    const std::optional<std::string>& calibration, std::optional<double> period_s, double mu, bool stretch,
                     double fraction) {
   control::TrajectoryRequest q;
   q.reference = LoadReference(trajectory);
@@ -235,6 +237,98 @@ py::dict IdentifyLogs(const std::string& params, const std::string& calibration,
   return d;
 }
 
+// A robot description's assembled model (models/robot/assembly.hpp) with numpy in and out.
+// Speeds u follow `speed_names` (the independent speeds, e.g. u1_forward_mps, u6_yaw_radps, then
+// u7_swing_radps with a load); currents follow `motor_names` (the description's drives); q is the
+// configuration: {"swing_rad": ..., "steer_rad": [one per unit]} (both optional).
+class PyRobot {
+ public:
+  explicit PyRobot(const std::string& path) : file_(ReadRobotDescription(path)), model_(robot::Assemble(file_.model)) {}
+  std::vector<std::string> speed_names() const { return model_.speed_names; }
+  std::vector<std::string> motor_names() const { return model_.desc.drive_names; }
+  std::vector<std::string> unit_names() const {
+    std::vector<std::string> out;
+    for (const auto& u : model_.desc.units) out.push_back(u.name);
+    return out;
+  }
+  std::string name() const { return file_.robot; }
+
+  py::array_t<double> MassMatrix(const py::dict& q) const {
+    const auto M = robot::MassMatrix(model_, Config(q));
+    py::array_t<double> out({model_.n, model_.n});
+    auto m = out.mutable_unchecked<2>();
+    for (int i = 0; i < model_.n; ++i)
+      for (int j = 0; j < model_.n; ++j) m(i, j) = M(i, j);
+    return out;
+  }
+  py::array_t<double> Forward(const py::dict& q, const std::vector<double>& u, const std::vector<double>& currents) const {
+    robot::MotorInput<double> in;
+    if (currents.size() != static_cast<std::size_t>(model_.n_motors)) {
+      throw std::invalid_argument("currents: " + std::to_string(model_.n_motors) + " values expected (motor_names), got " +
+                                  std::to_string(currents.size()));
+    }
+    for (std::size_t k = 0; k < currents.size(); ++k) in.current_A[static_cast<int>(k)] = currents[k];
+    return Speeds(robot::ForwardDynamics(model_, Config(q), Vec(u, "u"), in));
+  }
+  py::dict Inverse(const py::dict& q, const std::vector<double>& u, const std::vector<double>& u_dot) const {
+    const auto r = robot::InverseDynamics(model_, Config(q), Vec(u, "u"), Vec(u_dot, "u_dot"));
+    std::vector<double> current, torque;
+    for (int k = 0; k < model_.n_motors; ++k) current.push_back(r.current_A[k]), torque.push_back(r.torque_Nm[k]);
+    py::dict d;
+    d["current_A"] = Array(current);
+    d["torque_Nm"] = Array(torque);
+    d["residual"] = Speeds(r.residual);
+    return d;
+  }
+  py::list Loads(const py::dict& q, const std::vector<double>& u, const std::vector<double>& u_dot) const {
+    const auto l = robot::WheelLoads(model_, Config(q), Vec(u, "u"), Vec(u_dot, "u_dot"));
+    py::list out;
+    for (int k = 0; k < model_.n_units; ++k) {
+      py::dict d;
+      d["unit"] = model_.desc.units[static_cast<std::size_t>(k)].name;
+      d["longitudinal_N"] = l.unit[static_cast<std::size_t>(k)].longitudinal_N;
+      d["lateral_N"] = l.unit[static_cast<std::size_t>(k)].lateral_N;
+      d["vertical_N"] = l.unit[static_cast<std::size_t>(k)].vertical_N;
+      out.append(d);
+    }
+    return out;
+  }
+
+ private:
+  robot::Configuration<double> Config(const py::dict& q) const {
+    robot::Configuration<double> c;
+    for (const auto& [key, value] : q) {
+      const std::string k = py::str(key);
+      if (k == "swing_rad") {
+        c.swing_rad = value.cast<double>();
+      } else if (k == "steer_rad") {
+        const auto v = value.cast<std::vector<double>>();
+        if (v.size() != static_cast<std::size_t>(model_.n_units)) {
+          throw std::invalid_argument("q['steer_rad']: one angle per unit (" + std::to_string(model_.n_units) + ") expected");
+        }
+        for (std::size_t i = 0; i < v.size(); ++i) c.steer_rad[i] = v[i];
+      } else {
+        throw std::invalid_argument("q: unknown key '" + k + "' (swing_rad, steer_rad)");
+      }
+    }
+    return c;
+  }
+  robot::Vec4<double> Vec(const std::vector<double>& v, const char* what) const {
+    if (v.size() != static_cast<std::size_t>(model_.n)) {
+      throw std::invalid_argument(std::string(what) + ": " + std::to_string(model_.n) +
+                                  " values expected (speed_names), got " + std::to_string(v.size()));
+    }
+    robot::Vec4<double> out = robot::Vec4<double>::Zero();
+    for (std::size_t i = 0; i < v.size(); ++i) out[static_cast<int>(i)] = v[i];
+    return out;
+  }
+  py::array_t<double> Speeds(const robot::Vec4<double>& v) const {
+    return Array(std::vector<double>(v.data(), v.data() + model_.n));
+  }
+  RobotFile file_;
+  robot::RobotModel<double> model_;
+};
+
 }  // namespace
 }  // namespace wmrid::python
 
@@ -248,7 +342,7 @@ PYBIND11_MODULE(_wmrid, m) {
   m.def("read_run_log", [](const std::string& path) { return RunLogDict(w::ReadRunLog(path)); }, py::arg("path"),
         "A DESIGN.md §4 run log: its metadata and its columns as numpy arrays (dict 'columns').");
   m.def("trajectory", &Trajectory, py::arg("trajectory"), py::arg("params") = py::none(),
-        py::arg("calibration") = py::none(), py::arg("period_s") = 0.0, py::arg("mu") = 0.6,
+        py::arg("calibration") = py::none(), py::arg("period_s") = py::none(), py::arg("mu") = 0.6,
         py::arg("stretch") = false, py::arg("fraction") = 0.9,
         "A preset, spec or table: peaks, feasibility for a parameter file, the §6.3 stretch and the desired table "
         "(the JSON of `wmrid trajectory`, plus 'feasible' and 'table_csv').");
@@ -271,6 +365,19 @@ PYBIND11_MODULE(_wmrid, m) {
         py::arg("hold_out") = std::vector<std::string>{}, py::arg("validate") = false,
         "Identify the parameters from run logs (the JSON of `wmrid identify`): `params` and `calibration` are "
         "parameter files, `logs` the run logs fitted jointly, `hold_out` logs for validation only.");
+  py::class_<PyRobot>(m, "Robot", "A robot description's generic model (datasets/robots/*.yaml)")
+      .def(py::init<const std::string&>(), py::arg("path"))
+      .def_property_readonly("name", &PyRobot::name)
+      .def_property_readonly("speed_names", &PyRobot::speed_names, "order of u, u_dot and the mass matrix")
+      .def_property_readonly("motor_names", &PyRobot::motor_names, "order of the currents")
+      .def_property_readonly("unit_names", &PyRobot::unit_names, "order of the wheel loads and q['steer_rad']")
+      .def("mass_matrix", &PyRobot::MassMatrix, py::arg("q") = py::dict(), "M(q), n x n in speed_names order")
+      .def("forward_dynamics", &PyRobot::Forward, py::arg("q"), py::arg("u"), py::arg("currents"),
+           "u_dot for the amplifier currents (motor_names order)")
+      .def("inverse_dynamics", &PyRobot::Inverse, py::arg("q"), py::arg("u"), py::arg("u_dot"),
+           "the currents (minimum norm when over-actuated), net torques and the residual of unactuated speeds")
+      .def("wheel_loads", &PyRobot::Loads, py::arg("q"), py::arg("u"), py::arg("u_dot"),
+           "the floor forces on each unit (its own frame: longitudinal, lateral, vertical)");
   m.def("compare", &CompareParams, py::arg("plant"), py::arg("before"), py::arg("after"),
         py::arg("trajectories") = std::vector<std::string>{"SL_1", "SL_2", "LC_1", "LC_2"},
         py::arg("controllers") = std::vector<std::string>{"PD", "FF", "CT"}, py::arg("seed") = 1,
