@@ -119,23 +119,20 @@ cal::CalibrateResult Calibrate(CommonOptions& o, const std::vector<std::string>&
 
 // `calibrate all`: the folder's AMP_*.csv and Set_*.csv; every other entry is listed as not used.
 cal::CalibrateResult CalibrateFolder(CommonOptions& o, const std::string& dir, bool quiet = false) {
-  std::vector<std::string> amps, sets;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    const std::string n = e.path().filename().string();
-    const bool csv = e.is_regular_file() && e.path().extension() == ".csv";
-    if (csv && n.rfind("AMP_", 0) == 0) amps.push_back(e.path().string());
-    else if (csv && n.rfind("Set_", 0) == 0) sets.push_back(e.path().string());
-    else o.q.not_used.push_back(e.path().string());
-  }
-  std::sort(amps.begin(), amps.end());
-  std::sort(sets.begin(), sets.end());
-  std::sort(o.q.not_used.begin(), o.q.not_used.end());
-  if (amps.empty() && sets.empty()) throw BadArgument("--dir " + dir + ": no AMP_*.csv or Set_*.csv files");
-  auto inputs = Inputs(amps, "--dir");
-  for (const auto& s : Inputs(sets, "--dir")) inputs.push_back(s);
-  o.q.require_every_drive = true;
+  std::vector<NamedPath> inputs;
+  const bool allow_missing = o.q.allow_missing;
   try {
-    return Calibrate(o, amps, sets, inputs, quiet);
+    o.q = cal::ReadBenchFolder(dir);
+    o.q.allow_missing = allow_missing;
+  } catch (const InputError& e) {
+    if (e.file != dir) throw;  // a bench file's own problem, with its line and key
+    throw BadArgument("--dir " + dir + ": " + e.message);
+  }
+  for (const auto& a : o.q.amplifiers) inputs.push_back({"--dir", a.path});
+  for (const auto& n : o.q.noload)
+    for (const auto& p : n.paths) inputs.push_back({"--dir", p});
+  try {
+    return Calibrate(o, {}, {}, inputs, quiet);
   } catch (const std::invalid_argument& e) {
     throw BadArgument("--dir " + dir + ": " + e.what());
   }

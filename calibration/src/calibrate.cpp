@@ -268,6 +268,29 @@ CalibrateResult Calibrate(const CalibrateRequest& q) {
   return r;
 }
 
+CalibrateRequest ReadBenchFolder(const std::string& folder) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) throw InputError(folder, 0, 0, "", "not a folder");
+  CalibrateRequest q;
+  std::vector<std::string> amps, sets;
+  for (const auto& e : fs::directory_iterator(folder)) {
+    const std::string n = e.path().filename().string();
+    const bool csv = e.is_regular_file() && e.path().extension() == ".csv";
+    if (csv && n.rfind("AMP_", 0) == 0) amps.push_back(e.path().string());
+    else if (csv && n.rfind("Set_", 0) == 0) sets.push_back(e.path().string());
+    else q.not_used.push_back(e.path().string());
+  }
+  std::sort(amps.begin(), amps.end());
+  std::sort(sets.begin(), sets.end());
+  std::sort(q.not_used.begin(), q.not_used.end());
+  if (amps.empty() && sets.empty()) throw InputError(folder, 0, 0, "", "no AMP_*.csv or Set_*.csv files");
+  for (const auto& f : amps) q.amplifiers.push_back(ReadAmplifierData(f));
+  for (const auto& f : sets) q.noload.push_back(ReadNoloadData(f, 0, 0));
+  q.require_every_drive = true;
+  return q;
+}
+
 Json ToJson(const CalibrateResult& r, const Json& outputs) {
   Json j = Json::object();
   for (const auto& a : r.amplifiers) AmplifierJson(a, &j);

@@ -173,24 +173,7 @@ py::dict CompareParams(const std::string& plant, const std::string& before, cons
 
 // `calibrate all` on a folder: its AMP_*.csv and Set_*.csv; `out` (optional) gets the calibration file.
 py::dict CalibrateAll(const std::string& folder, const std::optional<std::string>& out, bool allow_missing) {
-  namespace fs = std::filesystem;
-  if (!fs::is_directory(folder)) throw InputError(folder, 0, 0, "", "not a folder");
-  calibration::CalibrateRequest q;
-  std::vector<std::string> amps, sets;
-  for (const auto& e : fs::directory_iterator(folder)) {
-    const std::string n = e.path().filename().string();
-    const bool csv = e.is_regular_file() && e.path().extension() == ".csv";
-    if (csv && n.rfind("AMP_", 0) == 0) amps.push_back(e.path().string());
-    else if (csv && n.rfind("Set_", 0) == 0) sets.push_back(e.path().string());
-    else q.not_used.push_back(e.path().string());
-  }
-  std::sort(amps.begin(), amps.end());
-  std::sort(sets.begin(), sets.end());
-  std::sort(q.not_used.begin(), q.not_used.end());
-  if (amps.empty() && sets.empty()) throw InputError(folder, 0, 0, "", "no AMP_*.csv or Set_*.csv files");
-  for (const auto& f : amps) q.amplifiers.push_back(calibration::ReadAmplifierData(f));
-  for (const auto& f : sets) q.noload.push_back(calibration::ReadNoloadData(f, 0, 0));
-  q.require_every_drive = true;
+  calibration::CalibrateRequest q = calibration::ReadBenchFolder(folder);
   q.allow_missing = allow_missing;
   const calibration::CalibrateResult r = calibration::Calibrate(q);
   Json outputs = Json::object();

@@ -53,6 +53,11 @@ struct CalibrateResult {
 
 CalibrateResult Calibrate(const CalibrateRequest& request);
 
+// The request of `calibrate all`: the folder's AMP_*.csv and Set_*.csv read (sorted by name),
+// every other entry listed in `not_used`, every drive required. Throws InputError naming the
+// folder when it is not one or holds neither kind of file.
+CalibrateRequest ReadBenchFolder(const std::string& folder);
+
 // How the σ of every fit are computed (the JSON's "std_note" and the text's last line).
 extern const char* const kStdNote;
 
