@@ -1,4 +1,4 @@
-// Speed of the control layer (issue 3): one Cartesian CT control cycle with the load (swing from
+// Speed of the control layer: one Cartesian CT control cycle with the load (swing from
 // the encoder, first differences, SwingAcceleration, inverse dynamics with dynamic wheel loads,
 // amplifier inverse), and a whole LC_1 closed-loop CT run (30 s + 10 s settling, RK45 plant).
 //   ./build/bench/wmrid_bench_control --benchmark_repetitions=5 --benchmark_report_aggregates_only=true

@@ -1,4 +1,4 @@
-// Speed and honesty of the equation-error and output-error identification (issue 5).
+// Speed and honesty of the equation-error and output-error identification.
 //   ./build/bench/wmrid_bench_identification --calibration cal.yaml --benchmark_repetitions=5
 //       (add --benchmark_report_aggregates_only=true for medians only)
 //     BM_EquationErrorShipped: one joint fit over every datasets/concic3/runs/*.csv (target <= 100 ms);

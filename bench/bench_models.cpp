@@ -1,4 +1,4 @@
-// Timings of the model (issue 2): one forward and one inverse dynamics evaluation with the load
+// Timings of the model: one forward and one inverse dynamics evaluation with the load
 // and the dynamic wheel loads, and 30 s of plant simulation at a 10 Hz command rate.
 #include <benchmark/benchmark.h>
 

@@ -1,4 +1,4 @@
-# libFuzzer targets for every reader (issue 7). Built only with WMRID_FUZZ=ON and clang; `make
+# libFuzzer targets for every reader. Built only with WMRID_FUZZ=ON and clang; `make
 # fuzz-smoke` (part of `make test`) does the first two steps and runs `ctest -L fuzz`:
 #   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++-14 -DWMRID_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 #         -DWMRID_BUILD_BENCH=OFF -DBUILD_TESTING=OFF

@@ -1,4 +1,4 @@
-# identification/ layer: Ceres problems over logged runs (DESIGN.md §1, issue 5). equation_error.cpp
+# identification/ layer: Ceres problems over logged runs (DESIGN.md §1). equation_error.cpp
 # and output_error.cpp hold the only autodiff instantiations (one functor each, dynamic size).
 # The named-parameter table and the config reader alone (no Ceres, no estimator): what the fuzz
 # targets link, so that WMRID_FUZZ=ON does not compile the autodiff instantiations.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The test suite under AddressSanitizer + UndefinedBehaviorSanitizer (issue 7), in build-asan.
+# The test suite under AddressSanitizer + UndefinedBehaviorSanitizer, in build-asan.
 # Called by .ci/run after the normal `make test`; prints the wall time of each step. The Python
 # module is left out: it would load into an uninstrumented interpreter, where the ASan runtime
 # cannot come first.

@@ -1,4 +1,4 @@
-// Issue 6 on the shipped data: `wmrid demo` end to end, the before/after acceptance figures, the
+// Before/after tracking on the shipped data: `wmrid demo` end to end, the before/after acceptance figures, the
 // open-loop feed-forward replay, the thesis-pattern statement in the report, and compare's bad input.
 #include <gtest/gtest.h>
 

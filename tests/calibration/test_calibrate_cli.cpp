@@ -1,5 +1,5 @@
 // `wmrid calibrate` end to end (WMRID_BIN): the shipped folder, the calibration file applied as an
-// overlay, --json, the generator, and every bad input of issue 4 (exit 2, a message naming the
+// overlay, --json, the generator, and every bad input of the bench formats (exit 2, a message naming the
 // place, no output left behind).
 #include <sys/wait.h>
 #include <unistd.h>

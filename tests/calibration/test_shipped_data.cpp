@@ -1,4 +1,4 @@
-// Acceptance on the shipped bench data (datasets/concic3/calibration, issue 4): the fits against
+// Acceptance on the shipped bench data (datasets/concic3/calibration): the fits against
 // thesis Appendix B and truth.yaml, the effect of the robust loss, and the generator reproducing
 // the shipped bytes.
 #include <cmath>

@@ -57,8 +57,8 @@ TEST(ThesisChapter6, WrongInertiaAndFrictionHurtFeedForward) {
   EXPECT_GE(ff_wrong, 2.0 * ff_matched);
 }
 
-// Issue 3 also asks that FF's error under the §6.7 errors "stays larger than CT's". It does not
-// with this model: measured on LC_2, FF 8.5e-4 m against CT 1.3e-3 m at the tuned gains, and FF
+// FF's error under the §6.7 errors was expected to stay larger than CT's. It does not with this
+// model: measured on LC_2, FF 8.5e-4 m against CT 1.3e-3 m at the tuned gains, and FF
 // below CT at every gain tried (Kp = 1, 3, 8, 15.3 with Kd = Kp / 2; reported to the lead). CT
 // applies the 20 % inertia error to its feedback too, and the same numbers make its resolved-
 // acceleration loop softer than the joint PD that corrects FF. Kept, disabled, as the record.

@@ -1,4 +1,4 @@
-// Seed spread of the equation-error estimate (issue 5 acceptance): the joint runs of runs.hpp
+// Seed spread of the equation-error estimate (the identification's acceptance on seeds): the joint runs of runs.hpp
 // regenerated with different seeds of floor disturbance and sensor noise, fitted with one config;
 // per estimated parameter the spread of the estimates against the reported sigma, and how often
 // the 95 % interval covers the truth. Shared by the reduced test and bench/bench_identification.

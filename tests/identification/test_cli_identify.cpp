@@ -310,8 +310,7 @@ TEST_F(CliIdentify, OutputErrorBadCombinationsExit2) {
   EXPECT_FALSE(fs::exists(d / "rep"));
 }
 
-// Issue 5's acceptance on the shipped runs (one joint fit, default config), the output error's
-// part: its estimates within the tolerances of the truth, and in agreement with the equation error
+// The output error on the shipped runs (one joint fit, default config): its estimates within the tolerances of the truth, and in agreement with the equation error
 // within the combined sigma on the effective mass, C_f and the load mass. Measured (this build):
 // effective mass OE -0.17 % (EE -0.14 %), C_f -0.38 % (EE -0.32 %), load mass +0.11 % (EE +0.28 %),
 // all within 0.2 combined sigma; yaw inertia +1.02 % +- 1.21 %; pendulum frequency +0.000 %.
@@ -337,7 +336,7 @@ bool MethodsAgree(const std::string& json, const std::string& name) {
   return at != std::string::npos && within != std::string::npos && agreement.compare(within + 23, 4, "true") == 0;
 }
 
-TEST_F(CliIdentify, OutputErrorOnShippedRunsMeetsIssue5) {
+TEST_F(CliIdentify, OutputErrorOnShippedRunsIsWithinToleranceAndAgreesWithEquationError) {
   const std::string json = ShippedOutputErrorJson();
   ASSERT_FALSE(json.empty());
   EXPECT_NE(json.find("\"method\": \"output-error\""), std::string::npos);

@@ -354,7 +354,7 @@ TEST(ConditionRuns, RejectsOtherRobotAndPeriod) {
 }  // namespace
 }  // namespace wmrid::id
 
-// Issue 5 acceptance, reduced to 10 seeds (the 50-seed version: `wmrid_bench_identification
+// The seed-spread acceptance (sigma against the spread, interval coverage), reduced to 10 seeds (the 50-seed version: `wmrid_bench_identification
 // --seeds 50`). Measured over 50 seeds (sigma / spread, coverage of the 95 % intervals), with the
 // instrumental-variables refinement of the default config, the cluster-jackknife scores of
 // ComputeInformation, the per-run swing offsets and the swing rows' covariance from the

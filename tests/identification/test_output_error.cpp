@@ -355,7 +355,7 @@ double EstimatedDisturbanceStd(const FitResult& r) {
 }
 
 // The test's joint runs (the shipped presets under the test controller, seed 100, truth plant with
-// floor disturbance), issue 5's tolerances and agreement of the methods within their combined sigma.
+// floor disturbance), the estimates within their tolerances of the truth, and agreement of the methods within their combined sigma.
 // Measured (K = 10, 1 RK4 step per period, the disturbance std estimated 0.01 -> 0.0335 -> 0.0297 N m
 // against the truth's 0.03): effective mass OE +0.06 % (EE +0.05 %), yaw inertia -0.60 % +- 2.6 %
 // (EE +1.80 % +- 2.3 %, +0.69 combined sigma), C_f +0.89 % (EE +1.10 %), load mass -1.81 %

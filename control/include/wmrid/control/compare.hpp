@@ -1,7 +1,7 @@
 // Before / after / oracle: the same controllers, built once from parameters B ("before", e.g.
 // nominal), once from A ("after", e.g. identified) and once from the plant's own parameters
 // ("oracle": the best these controllers can do), run on the same plant along the same trajectories
-// with the same seeds, and scored from the logs alone (DESIGN.md §6-§8, issue 6).
+// with the same seeds, and scored from the logs alone (DESIGN.md §6-§8).
 #pragma once
 
 #include <string>
