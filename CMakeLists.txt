@@ -40,6 +40,9 @@ if(WMRID_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Before the layers: python/ and examples/ add their tests where they are built.
+include(CTest)
+
 add_subdirectory(models)
 add_subdirectory(datasets)
 add_subdirectory(report)
@@ -47,11 +50,11 @@ add_subdirectory(control)
 add_subdirectory(calibration)
 add_subdirectory(identification)
 add_subdirectory(apps)
+add_subdirectory(examples)
 if(WMRID_PYTHON)
   add_subdirectory(python)
 endif()
 
-include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()

@@ -3,9 +3,7 @@ add_executable(wmrid
   main.cpp
   app.cpp
   cmd_demo.cpp
-  demo_report.cpp
   cmd_compare.cpp
-  compare_output.cpp
   cmd_simulate.cpp
   cmd_calibrate.cpp
   cmd_trajectory.cpp

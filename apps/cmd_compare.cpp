@@ -7,10 +7,10 @@
 
 #include "common.hpp"
 #include "option_checks.hpp"
-#include "compare_output.hpp"
 #include "wmrid/control/compare.hpp"
 #include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/datasets/params_io.hpp"
+#include "wmrid/report/compare_report.hpp"
 
 namespace wmrid::app {
 namespace {
@@ -60,9 +60,9 @@ void RunCompare(const CompareArgs& a) {
   Progress("compare: " + std::to_string(o.trajectories.size() * o.controllers.size() * 3) + " closed-loop runs on " +
            a.plant + (a.plant_is_model ? " (an identified model used as the plant: differences are predictions)" : ""));
   const CompareResult res = control::Compare(plant, before, after, o);
-  CompareSources src{a.plant, a.before, a.after, a.plant_is_model};
+  control::CompareSources src{a.plant, a.before, a.after, a.plant_is_model};
   const std::string text = control::FormatCompareTables(res, o, src);
-  if (!a.out.empty()) WriteCompareOutputs(res, o, src, a.out);
+  if (!a.out.empty()) report::WriteCompareReport(res, o, src, a.out);
   if (a.json) {
     PrintJson(control::ToJson(res, src));
     Say(true, text);

@@ -11,12 +11,12 @@
 #include <sstream>
 
 #include "common.hpp"
-#include "compare_output.hpp"
-#include "demo_report.hpp"
 #include "folder_jobs.hpp"
 #include "wmrid/control/compare.hpp"
-#include "wmrid/datasets/error.hpp"
+#include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/datasets/params_io.hpp"
+#include "wmrid/report/compare_report.hpp"
+#include "wmrid/report/demo_report.hpp"
 
 namespace wmrid::app {
 namespace {
@@ -28,74 +28,34 @@ struct DemoArgs {
   std::string data = "datasets/concic3";
 };
 
-std::vector<std::string> Pngs(const fs::path& dir, const fs::path& relative_to) {
-  std::vector<std::string> out;
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return out;
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().extension() == ".png") out.push_back(fs::relative(e.path(), relative_to).generic_string());
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
-// The headline lines at the top of the report, from the tables themselves.
-std::vector<std::string> Headlines(const ReportInputs& rep) {
-  std::vector<std::string> lines;
-  int pass = 0, checks = 0;
-  for (const auto& row : rep.tracking.rows)
-    if (!row.back().empty()) checks++, pass += row.back() == "pass";
-  lines.push_back("Tracking: " + std::to_string(pass) + " of " + std::to_string(checks) +
-                  " before/after acceptance checks pass (FF to a third of its nominal error and within 15 % or 2 mm "
-                  "of the oracle; CT within 15 % or 2 mm of its oracle).");
-  for (const auto& row : rep.identification.rows)
-    if (row[0] == "base.effective_mass_kg" || row[0] == "base.effective_yaw_inertia_kgm2" ||
-        row[0] == "tire.rolling_coefficient")
-      lines.push_back("Identified " + row[0] + " = " + row[3] + " +- " + row[4] + " (nominal " + row[1] + ", truth " +
-                      row[2] + ", error " + row[5] + ").");
-  lines.push_back(rep.thesis_pattern.substr(0, rep.thesis_pattern.find(" Ratios:")));
-  return lines;
-}
-
-// Steps 1-4 into `tmp`; paths in the tables and the report name the final folder `o`.
-ReportInputs RunSteps(const DemoArgs& a, const std::string& tmp) {
+// Steps 1-3 into `tmp`; the tables and the report name the final folder `o`.
+report::DemoResult RunSteps(const DemoArgs& a, const std::string& tmp) {
   const std::string d = a.data, o = a.out;
-  const RobotConfig nominal = ReadParams(d + "/nominal.yaml");
-  const RobotConfig truth = ReadParams(d + "/truth.yaml");
+  report::DemoResult r;
+  r.nominal = ReadParams(d + "/nominal.yaml");
+  r.truth = ReadParams(d + "/truth.yaml");
   Progress("\n== 1. calibrate the bench data (amplifier lines, no-load friction, torque constant)");
   Progress("$ wmrid calibrate all --dir " + d + "/calibration --out " + o + "/calibration.yaml --plot-dir " + o +
            "/calibration");
   CalibrateBenchFolder(d + "/calibration", tmp + "/calibration.yaml", tmp + "/calibration");
+  r.calibrated = r.nominal;
+  ApplyParamOverlay(tmp + "/calibration.yaml", r.calibrated, &r.calibration_std);
+  r.calibration_file = o + "/calibration.yaml";
 
   Progress("\n== 2. identify inertial, tire-friction and load parameters from the logged runs");
   Progress("$ wmrid identify --params " + d + "/nominal.yaml --calibration " + o + "/calibration.yaml --log-dir " + d +
            "/runs --out " + o + "/identified.yaml --report " + o + "/identification");
-  const id::IdentifyResult identified = IdentifyLogFolder(d + "/nominal.yaml", tmp + "/calibration.yaml", d + "/runs",
-                                                          tmp + "/identified.yaml", tmp + "/identification");
+  r.identification = IdentifyLogFolder(d + "/nominal.yaml", tmp + "/calibration.yaml", d + "/runs",
+                                       tmp + "/identified.yaml", tmp + "/identification");
+  r.identified_file = o + "/identified.yaml";
 
   Progress("\n== 3. re-score PD, FF and CT: nominal (before) vs identified (after) vs truth (oracle)");
   Progress("$ wmrid compare --plant " + d + "/truth.yaml --before " + d + "/nominal.yaml --after " + o +
            "/identified.yaml --out " + o + "/compare");
-  CompareOptions co;
-  const CompareResult cr = control::Compare(truth, nominal, identified.fit.identified, co);
-  const CompareSources src{d + "/truth.yaml", d + "/nominal.yaml", o + "/identified.yaml", false};
-  const std::vector<std::string> compare_plots = WriteCompareOutputs(cr, co, src, tmp + "/compare");
-
-  ReportInputs rep;
-  rep.out_dir = tmp;
-  rep.calibration = CalibrationSummary(nominal, truth, tmp + "/calibration.yaml", o + "/calibration.yaml");
-  rep.identification =
-      IdentificationSummary(nominal, truth, identified, o + "/identified.yaml", &rep.identification_remarks);
-  rep.tracking = TrackingSummary(cr, co);
-  rep.thesis_pattern = CheckThesisPattern(cr).summary;
-  rep.compare_text = control::FormatCompareTables(cr, co, src);
-  rep.calibration_plots = Pngs(fs::path(tmp) / "calibration", tmp);
-  for (const char* run : {"LC_2_FF_equation_error", "LC_2_FF_simulation", "swing_release_simulation"}) {
-    const fs::path p = fs::path(tmp) / "identification" / (std::string(run) + ".png");
-    if (fs::exists(p)) rep.identification_plots.push_back(fs::relative(p, tmp).generic_string());
-  }
-  for (const auto& p : compare_plots) rep.compare_plots.push_back("compare/" + p);
-  rep.summary = Headlines(rep);
-  return rep;
+  r.compare = control::Compare(r.truth, r.nominal, r.identification.fit.identified, r.compare_options);
+  r.compare_sources = {d + "/truth.yaml", d + "/nominal.yaml", o + "/identified.yaml", false};
+  r.compare_plots = report::WriteCompareReport(r.compare, r.compare_options, r.compare_sources, tmp + "/compare");
+  return r;
 }
 
 void RunDemo(const DemoArgs& a) {
@@ -109,19 +69,17 @@ void RunDemo(const DemoArgs& a) {
   fs::remove_all(tmp, ec);
   PrepareOutputFolder(tmp);
   try {
-    ReportInputs rep = RunSteps(a, tmp);
-    rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    report::DemoResult r = RunSteps(a, tmp);
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     Progress("\n== 4. report");
-    WriteHtmlReport(rep);
+    report::WriteDemoReport(r, tmp);
     fs::remove_all(out, ec);
     fs::rename(tmp, out);
     std::fflush(stderr);
-    std::printf("%s\n%s\n%s\n%s\n", FormatSummaryTable(rep.calibration).c_str(),
-                FormatSummaryTable(rep.identification).c_str(), FormatSummaryTable(rep.tracking).c_str(),
-                rep.thesis_pattern.c_str());
+    std::fputs(report::FormatDemoSummary(r).c_str(), stdout);
     std::fflush(stdout);
     std::ostringstream os;
-    os << "\ndemo: done in " << rep.seconds << " s; report: " << a.out << "/report.html";
+    os << "\ndemo: done in " << r.seconds << " s; report: " << a.out << "/report.html";
     Progress(os.str());
   } catch (...) {
     fs::remove_all(tmp, ec);

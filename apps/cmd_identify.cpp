@@ -12,7 +12,7 @@
 #include "wmrid/datasets/run_log.hpp"
 #include "wmrid/identification/json.hpp"
 #include "wmrid/identification/pipeline.hpp"
-#include "wmrid/report/identification_plots.hpp"
+#include "wmrid/report/identification_report.hpp"
 
 namespace wmrid::app {
 namespace {
@@ -92,51 +92,6 @@ id::IdentifyRequest ReadRequest(const IdentifyArgs& a) {
   return rq;
 }
 
-// The report's figures, from the result (report/ draws plain vectors).
-std::vector<std::pair<std::string, plot::Figure>> Figures(const id::IdentifyResult& r,
-                                                          const id::IdentifyRequest& rq) {
-  std::vector<std::pair<std::string, plot::Figure>> figures;
-  for (const auto& d : r.runs) {
-    const RunLog& log = (d.used ? rq.runs : rq.hold_out)[static_cast<std::size_t>(d.index)].log;
-    if (d.used) {
-      const auto i = static_cast<std::size_t>(d.index);
-      const id::RawResiduals& raw = r.fit.residuals[i];
-      if (r.method == id::Method::kOutputError) {
-        plot::ShootingPlot p;
-        p.run = d.name;
-        p.period_s = log.control_period_s;
-        p.residual_rad[0] = raw.left, p.residual_rad[1] = raw.right, p.residual_rad[2] = raw.swing;
-        for (int ch = 0; ch < 3; ++ch) p.innovation[ch] = r.fit.whitened[ch][i];
-        figures.emplace_back(d.name + "_output_error.png", plot::ShootingFigure(p));
-      } else {
-        const id::ConditionedRun& c = r.conditioned[i];
-        plot::EquationErrorPlot p;
-        p.run = d.name;
-        p.period_s = c.period_s;
-        p.acceleration_form = r.acceleration_form;
-        p.measured[0] = r.acceleration_form ? c.al : c.cur_l;
-        p.measured[1] = r.acceleration_form ? c.ar : c.cur_r;
-        p.residual[0] = raw.left, p.residual[1] = raw.right;
-        p.swing = c.swing;
-        p.swing_residual_Nm = raw.swing;
-        figures.emplace_back(d.name + "_equation_error.png", plot::EquationErrorFigure(p));
-      }
-    }
-    plot::SimulationPlot s;
-    s.run = d.name;
-    s.held_out = !d.used;
-    s.period_s = log.control_period_s;
-    s.channels = d.identified.channel[id::kFitSwing].empty() ? 2 : 3;
-    s.measured[0] = log.wheel_left_rad, s.measured[1] = log.wheel_right_rad, s.measured[2] = log.swing_rad;
-    for (int ch = 0; ch < 3; ++ch) {
-      s.identified[ch] = d.identified.channel[ch], s.nominal[ch] = d.nominal.channel[ch];
-      s.identified_fit_percent[ch] = d.identified.fit_percent[ch], s.nominal_fit_percent[ch] = d.nominal.fit_percent[ch];
-    }
-    figures.emplace_back(d.name + "_simulation.png", plot::SimulationFigure(s));
-  }
-  return figures;
-}
-
 struct IdentifyOutputs {
   id::IdentifyResult result;
   std::string json_text, text;
@@ -155,23 +110,11 @@ IdentifyOutputs IdentifyAndWrite(const IdentifyArgs& a) {
     if (key == "current") j["out"] = a.out;
   }
   o.text = id::TextReport(r);
-
-  // Figures are rendered before anything is written, so a plotting failure leaves no output.
-  std::vector<std::pair<std::string, plot::Figure>> figures;
-  if (!a.report.empty()) {
-    figures = Figures(r, rq);
-    for (const auto& f : figures) (void)plot::Render(f.second);
-  }
-  // Write: the parameter file is formatted first (so a bad value fails before any file exists),
-  // the report next, the parameter file last; each file whole-then-rename.
-  (void)FormatParams(r.fit.identified, fs::path(a.out).extension().string(), &r.fit.identified_std);
   o.json_text = j.dump(2) + "\n";
-  if (!a.report.empty()) {
-    fs::create_directories(a.report);
-    WriteFileAtomic((fs::path(a.report) / "identification.json").string(), o.json_text);
-    WriteFileAtomic((fs::path(a.report) / "identification.txt").string(), o.text);
-    for (const auto& f : figures) plot::SavePng(f.second, (fs::path(a.report) / f.first).string());
-  }
+  // The parameter file is formatted first (so a bad value fails before any file exists), the
+  // report written next (its figures rendered before its first file), the parameter file last.
+  (void)FormatParams(r.fit.identified, fs::path(a.out).extension().string(), &r.fit.identified_std);
+  if (!a.report.empty()) report::WriteIdentificationReport(rq, r, o.json_text, a.report);
   WriteParams(a.out, r.fit.identified, &r.fit.identified_std);
   return o;
 }

@@ -20,3 +20,11 @@ wmrid_layer(NAME identification
     src/text_report.cpp
   DEPS wmrid::identification_config wmrid::models wmrid::datasets nlohmann_json::nlohmann_json)
 target_link_libraries(wmrid_identification PRIVATE Ceres::ceres)
+# What the estimators share and tests check alone (not installed API): internal/wmrid/identification/
+# internal.hpp. The sources include it as "internal.hpp"; tests reach it as
+# "wmrid/identification/internal.hpp" through the test-only target wmrid::identification_internal.
+target_include_directories(wmrid_identification PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/internal/wmrid/identification)
+add_library(wmrid_identification_internal INTERFACE)
+target_include_directories(wmrid_identification_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/internal)
+target_link_libraries(wmrid_identification_internal INTERFACE wmrid::identification Ceres::ceres)
+add_library(wmrid::identification_internal ALIAS wmrid_identification_internal)

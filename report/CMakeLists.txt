@@ -7,5 +7,8 @@ wmrid_layer(NAME report
     src/calibration_figures.cpp
     src/compare_figures.cpp
     src/identification_plots.cpp
-  DEPS wmrid::calibration wmrid::control opencv_core
+    src/identification_report.cpp
+    src/compare_report.cpp
+    src/demo_report.cpp
+  DEPS wmrid::calibration wmrid::control wmrid::identification opencv_core
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)

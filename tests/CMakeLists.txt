@@ -12,6 +12,12 @@ function(wmrid_test name)
                        PROPERTIES ENVIRONMENT "WMRID_BIN=$<TARGET_FILE_DIR:wmrid>/wmrid;WMRID_BUILD=${PROJECT_BINARY_DIR}")
 endfunction()
 
+# Test-only: the command-line runner of tests/apps/cli_util.hpp, for the tests of every folder
+# that run the built `wmrid` (include it as "cli_util.hpp").
+add_library(wmrid_test_cli INTERFACE)
+target_include_directories(wmrid_test_cli INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/apps)
+add_library(wmrid::test_cli ALIAS wmrid_test_cli)
+
 add_subdirectory(models)
 add_subdirectory(datasets)
 add_subdirectory(report)

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <system_error>
 
 #include "wmrid/datasets/error.hpp"
@@ -213,6 +214,20 @@ std::string ReadFileBytes(const std::string& path) {
     if (bytes.size() > kMaxInputBytes) throw too_large();  // the file grew while it was read
   }
   return bytes;
+}
+
+void PrepareOutputFolder(const std::string& folder) {
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec) throw InputError(folder, 0, 0, "", "cannot create the output folder: " + ec.message());
+  const fs::path probe = fs::path(folder) / ".wmrid-write-probe";
+  {
+    std::ofstream f(probe);
+    if (!f || !(f << "x") || !f.flush()) {
+      throw InputError(folder, 0, 0, "", "the output folder is not writable");
+    }
+  }
+  fs::remove(probe, ec);
 }
 
 }  // namespace wmrid

@@ -67,67 +67,8 @@ std::string List(const std::set<std::string>& words) {
   return out;
 }
 
-struct Reader {
-  std::string path;
-  [[noreturn]] void Fail(const std::string& key, const std::string& msg) const { throw InputError(path, 0, 0, key, msg); }
-  void Keys(const cv::FileNode& n, const std::string& where, const std::set<std::string>& allowed) const {
-    if (!n.isMap()) Fail(where, "expected a map");
-    for (const auto& child : n) {
-      const std::string k = child.name();
-      if (!allowed.count(k)) Fail(where.empty() ? k : where + "." + k, "unknown key (expected one of: " + List(allowed) + ")");
-    }
-  }
-  static std::string Join(const std::string& where, const std::string& k) { return where.empty() ? k : where + "." + k; }
-  std::string Str(const cv::FileNode& n, const std::string& key) const {
-    if (n.isInt()) return std::to_string(static_cast<int>(n));  // e.g. a CSV column number
-    if (!n.isString()) Fail(key, "expected a word");
-    return n.string();
-  }
-  double Num(const cv::FileNode& n, const std::string& key) const {
-    if (!n.isReal() && !n.isInt()) Fail(key, "expected a number");
-    const double v = n.real();
-    if (!std::isfinite(v)) Fail(key, "expected a finite number");
-    return v;
-  }
-  double Pos(const cv::FileNode& n, const std::string& key) const {
-    const double v = Num(n, key);
-    if (!(v > 0)) Fail(key, "expected a positive number");
-    return v;
-  }
-  int Int(const cv::FileNode& n, const std::string& key, int lo, int hi) const {
-    const double v = Num(n, key);
-    if (v != std::floor(v) || v < lo || v > hi)
-      Fail(key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    return static_cast<int>(v);
-  }
-  bool Bool(const cv::FileNode& n, const std::string& key) const {
-    if (n.isInt()) {
-      const int v = static_cast<int>(n);
-      if (v == 0 || v == 1) return v == 1;
-    }
-    if (n.isString()) {
-      const std::string s = n.string();
-      if (s == "true") return true;
-      if (s == "false") return false;
-    }
-    Fail(key, "expected true or false");
-  }
-  std::string OneOf(const cv::FileNode& n, const std::string& key, const std::set<std::string>& words) const {
-    const std::string s = Str(n, key);
-    if (!words.count(s)) Fail(key, "'" + s + "' is not one of: " + List(words));
-    return s;
-  }
-  std::vector<std::string> Words(const cv::FileNode& n, const std::string& key) const {
-    if (!n.isSeq() || n.size() == 0) Fail(key, "expected a non-empty list of names");
-    std::vector<std::string> out;
-    for (std::size_t i = 0; i < n.size(); ++i) out.push_back(Str(n[static_cast<int>(i)], key + "[" + std::to_string(i) + "]"));
-    return out;
-  }
-  const cv::FileNode Seq(const cv::FileNode& n, const std::string& key) const {
-    if (!n.isSeq() || n.size() == 0) Fail(key, "expected a non-empty list");
-    return n;
-  }
-
+// The shared typed reads, plus one channel of the mapping.
+struct Reader : StructuredReader {
   ImportChannel Channel(const cv::FileNode& n, const std::string& key, bool bag, bool joint_state) const {
     Keys(n, key, {"column", "field", "quantity", "side", "unit", "scale", "sign", "resample", "name"});
     ImportChannel c;
@@ -210,7 +151,9 @@ void ApplyWheelRadius(const Reader& rd, const ImportMapping& m, ImportChannel* c
 }  // namespace
 
 ImportMapping ReadImportMapping(const std::string& path) {
-  Reader rd{path};
+  Reader rd;
+  rd.path = path;
+  rd.integers_as_words = true;  // a CSV column may be given by its number
   const bool json = path.size() > 5 && path.compare(path.size() - 5, 5, ".json") == 0;
   cv::FileStorage fs;
   OpenStructuredFile(path, json, &fs);

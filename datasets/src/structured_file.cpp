@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstddef>
 #include <stdexcept>
 #include <string_view>
@@ -308,6 +309,90 @@ void OpenStructuredFile(const std::string& path, bool json, cv::FileStorage* fs)
     throw InputError(path, 0, 0, "", std::string(kind) + "cannot parse (" + e.what() + ")");
   }
   if (!fs->isOpened()) throw InputError(path, 0, 0, "", std::string(kind) + "cannot parse");
+}
+
+namespace {
+
+std::string List(const std::set<std::string>& words) {
+  std::string out;
+  for (const auto& w : words) out += (out.empty() ? "" : ", ") + w;
+  return out;
+}
+
+}  // namespace
+
+void StructuredReader::Fail(const std::string& key, const std::string& message) const {
+  throw InputError(path, 0, 0, key, message);
+}
+
+std::string StructuredReader::Join(const std::string& where, const std::string& key) {
+  return where.empty() ? key : where + "." + key;
+}
+
+void StructuredReader::Keys(const cv::FileNode& n, const std::string& where, const std::set<std::string>& allowed) const {
+  if (!n.isMap()) Fail(where, "expected a map");
+  for (const auto& child : n) {
+    const std::string k = child.name();
+    if (!allowed.count(k)) Fail(Join(where, k), "unknown key (expected one of: " + List(allowed) + ")");
+  }
+}
+
+std::string StructuredReader::Str(const cv::FileNode& n, const std::string& key) const {
+  if (integers_as_words && n.isInt()) return std::to_string(static_cast<int>(n));
+  if (!n.isString()) Fail(key, "expected a word");
+  return n.string();
+}
+
+double StructuredReader::Num(const cv::FileNode& n, const std::string& key) const {
+  if (!n.isReal() && !n.isInt()) Fail(key, "expected a number");
+  const double v = n.real();
+  if (!std::isfinite(v)) Fail(key, "expected a finite number");
+  return v;
+}
+
+double StructuredReader::Pos(const cv::FileNode& n, const std::string& key) const {
+  const double v = Num(n, key);
+  if (!(v > 0)) Fail(key, "expected a positive number");
+  return v;
+}
+
+int StructuredReader::Int(const cv::FileNode& n, const std::string& key, int lo, int hi) const {
+  const double v = Num(n, key);
+  if (v != std::floor(v) || v < lo || v > hi)
+    Fail(key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return static_cast<int>(v);
+}
+
+bool StructuredReader::Bool(const cv::FileNode& n, const std::string& key) const {
+  if (n.isInt()) {
+    const int v = static_cast<int>(n);
+    if (v == 0 || v == 1) return v == 1;
+  }
+  if (n.isString()) {
+    const std::string s = n.string();
+    if (s == "true") return true;
+    if (s == "false") return false;
+  }
+  Fail(key, "expected true or false");
+}
+
+std::string StructuredReader::OneOf(const cv::FileNode& n, const std::string& key,
+                                    const std::set<std::string>& words) const {
+  const std::string s = Str(n, key);
+  if (!words.count(s)) Fail(key, "'" + s + "' is not one of: " + List(words));
+  return s;
+}
+
+std::vector<std::string> StructuredReader::Words(const cv::FileNode& n, const std::string& key) const {
+  if (!n.isSeq() || n.size() == 0) Fail(key, "expected a non-empty list of names");
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < n.size(); ++i) out.push_back(Str(n[static_cast<int>(i)], key + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+cv::FileNode StructuredReader::Seq(const cv::FileNode& n, const std::string& key) const {
+  if (!n.isSeq() || n.size() == 0) Fail(key, "expected a non-empty list");
+  return n;
 }
 
 }  // namespace wmrid

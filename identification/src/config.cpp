@@ -24,60 +24,9 @@ IdentifyConfig DefaultConfig() {
   return c;
 }
 
-namespace {
-
-struct Reader {
-  std::string path;
-  [[noreturn]] void Fail(const std::string& key, const std::string& msg) const {
-    throw InputError(path, 0, 0, key, msg);
-  }
-  void Keys(const cv::FileNode& n, const std::string& where, const std::set<std::string>& allowed) const {
-    if (!n.isMap()) Fail(where, "expected a map");
-    for (const auto& child : n) {
-      const std::string k = child.name();
-      if (!allowed.count(k)) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        Fail(where.empty() ? k : where + "." + k, "unknown key (expected one of: " + list + ")");
-      }
-    }
-  }
-  std::string Str(const cv::FileNode& n, const std::string& key) const {
-    if (!n.isString()) Fail(key, "expected a word");
-    return n.string();
-  }
-  double Num(const cv::FileNode& n, const std::string& key) const {
-    if (!n.isReal() && !n.isInt()) Fail(key, "expected a number");
-    const double v = n.real();
-    if (!std::isfinite(v)) Fail(key, "expected a finite number");
-    return v;
-  }
-  int Int(const cv::FileNode& n, const std::string& key, int lo, int hi) const {
-    const double v = Num(n, key);
-    if (v != std::floor(v) || v < lo || v > hi)
-      Fail(key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    return static_cast<int>(v);
-  }
-  double Pos(const cv::FileNode& n, const std::string& key) const {
-    const double v = Num(n, key);
-    if (!(v > 0)) Fail(key, "expected a positive number");
-    return v;
-  }
-  std::string OneOf(const cv::FileNode& n, const std::string& key, const std::set<std::string>& words) const {
-    const std::string s = Str(n, key);
-    if (!words.count(s)) {
-      std::string list;
-      for (const auto& a : words) list += (list.empty() ? "" : ", ") + a;
-      Fail(key, "'" + s + "' is not one of: " + list);
-    }
-    return s;
-  }
-};
-
-}  // namespace
 
 IdentifyConfig ReadIdentifyConfig(const std::string& path) {
-  Reader rd{path};
+  const StructuredReader rd{path};
   const bool json = path.size() > 5 && path.compare(path.size() - 5, 5, ".json") == 0;
   cv::FileStorage fs;
   OpenStructuredFile(path, json, &fs);

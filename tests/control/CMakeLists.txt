@@ -2,5 +2,5 @@
 wmrid_test(test_trajectory SOURCES test_trajectory.cpp DEPS wmrid::control)
 wmrid_test(test_controllers SOURCES test_controllers.cpp DEPS wmrid::control)
 wmrid_test(test_scores SOURCES test_scores.cpp DEPS wmrid::control)
-wmrid_test(test_cli_control SOURCES test_cli_control.cpp DEPS wmrid::control)
+wmrid_test(test_cli_control SOURCES test_cli_control.cpp DEPS wmrid::control wmrid::test_cli)
 add_dependencies(test_cli_control wmrid)

@@ -3,7 +3,7 @@
 
 #include <filesystem>
 
-#include "../apps/cli_util.hpp"
+#include "cli_util.hpp"
 #include "wmrid/datasets/run_log.hpp"
 
 namespace wmrid {

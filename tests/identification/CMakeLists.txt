@@ -4,19 +4,19 @@ wmrid_test(test_identification
     test_equation_error.cpp
     test_output_error.cpp
     test_inverse_fisher.cpp
-  DEPS wmrid::identification wmrid::control Ceres::ceres)
+  DEPS wmrid::identification wmrid::control Ceres::ceres wmrid::identification_internal)
 wmrid_test(test_cli_identify
   SOURCES
     test_cli_identify.cpp
-  DEPS wmrid::identification wmrid::control wmrid::datasets)
+  DEPS wmrid::identification wmrid::control wmrid::datasets wmrid::test_cli)
 add_dependencies(test_cli_identify wmrid)
 wmrid_test(test_identify_golden
   SOURCES
     test_golden.cpp
-  DEPS wmrid::identification wmrid::datasets nlohmann_json::nlohmann_json)
+  DEPS wmrid::identification wmrid::datasets nlohmann_json::nlohmann_json wmrid::test_cli)
 add_dependencies(test_identify_golden wmrid)
 wmrid_test(test_identify_verdicts
   SOURCES
     test_verdicts.cpp
-  DEPS wmrid::control wmrid::datasets nlohmann_json::nlohmann_json)
+  DEPS wmrid::control wmrid::datasets nlohmann_json::nlohmann_json wmrid::test_cli)
 add_dependencies(test_identify_verdicts wmrid)

@@ -9,7 +9,7 @@
 #include <regex>
 #include <sstream>
 
-#include "../apps/cli_util.hpp"
+#include "cli_util.hpp"
 #include "runs.hpp"
 #include "wmrid/datasets/params_io.hpp"
 #include "wmrid/datasets/run_log.hpp"

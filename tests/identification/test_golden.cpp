@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "../apps/cli_util.hpp"
+#include "cli_util.hpp"
 #include "wmrid/datasets/params_io.hpp"
 #include "wmrid/datasets/run_log.hpp"
 #include "wmrid/identification/json.hpp"

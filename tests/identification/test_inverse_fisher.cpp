@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "../../identification/src/internal.hpp"
+#include "wmrid/identification/internal.hpp"
 
 namespace {
 

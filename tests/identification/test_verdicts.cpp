@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "../apps/cli_util.hpp"
+#include "cli_util.hpp"
 #include "runs.hpp"
 #include "wmrid/datasets/run_log.hpp"
 

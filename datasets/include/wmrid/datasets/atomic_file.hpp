@@ -42,4 +42,8 @@ struct NamedPath {
 void CheckOutputsAreNotInputs(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& output_files,
                               const std::vector<NamedPath>& output_folders = {});
 
+// Creates `folder` if needed and checks a file can be written in it; throws InputError naming the
+// folder if not.
+void PrepareOutputFolder(const std::string& folder);
+
 }  // namespace wmrid

@@ -1,4 +1,4 @@
-#include "demo_report.hpp"
+#include "wmrid/report/demo_report.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +12,7 @@
 #include "wmrid/models/dynamics.hpp"
 #include "wmrid/report/html.hpp"
 
-namespace wmrid::app {
+namespace wmrid::report {
 namespace {
 
 std::string Num(double v, int sig = 5) {
@@ -76,12 +76,9 @@ std::string FormatSummaryTable(const SummaryTable& t) {
   return os.str();
 }
 
-SummaryTable CalibrationSummary(const RobotConfig& nominal, const RobotConfig& truth, const std::string& file,
-                                const std::string& label) {
-  RobotConfig fitted = nominal;
-  ParamStd st;
-  ApplyParamOverlay(file, fitted, &st);
-  const auto n = Flatten(nominal), t = Flatten(truth), f = Flatten(fitted);
+SummaryTable CalibrationSummary(const RobotConfig& nominal, const RobotConfig& truth, const RobotConfig& calibrated,
+                                const ParamStd& st, const std::string& label) {
+  const auto n = Flatten(nominal), t = Flatten(truth), f = Flatten(calibrated);
   SummaryTable tab;
   tab.title = "Calibration: bench coefficients +- sigma (" + label + ")";
   tab.header = {"coefficient", "thesis App. B", "truth (synthetic)", "fitted", "sigma", "z vs App. B", "z vs truth"};
@@ -166,7 +163,77 @@ SummaryTable TrackingSummary(const CompareResult& r, const CompareOptions& o) {
   return tab;
 }
 
-void WriteHtmlReport(const ReportInputs& in) {
+namespace {
+
+// The tables of the report, built once.
+struct DemoTables {
+  SummaryTable calibration, identification, tracking;
+  std::vector<std::string> identification_remarks;
+  std::string thesis_pattern, compare_text;
+};
+
+DemoTables Tables(const DemoResult& r) {
+  DemoTables t;
+  t.calibration = CalibrationSummary(r.nominal, r.truth, r.calibrated, r.calibration_std, r.calibration_file);
+  t.identification =
+      IdentificationSummary(r.nominal, r.truth, r.identification, r.identified_file, &t.identification_remarks);
+  t.tracking = TrackingSummary(r.compare, r.compare_options);
+  t.thesis_pattern = CheckThesisPattern(r.compare).summary;
+  t.compare_text = control::FormatCompareTables(r.compare, r.compare_options, r.compare_sources);
+  return t;
+}
+
+// The headline lines at the top of the report, from the tables themselves.
+std::vector<std::string> Headlines(const DemoTables& t) {
+  std::vector<std::string> lines;
+  int pass = 0, checks = 0;
+  for (const auto& row : t.tracking.rows)
+    if (!row.back().empty()) checks++, pass += row.back() == "pass";
+  lines.push_back("Tracking: " + std::to_string(pass) + " of " + std::to_string(checks) +
+                  " before/after acceptance checks pass (FF to a third of its nominal error and within 15 % or 2 mm "
+                  "of the oracle; CT within 15 % or 2 mm of its oracle).");
+  for (const auto& row : t.identification.rows)
+    if (row[0] == "base.effective_mass_kg" || row[0] == "base.effective_yaw_inertia_kgm2" ||
+        row[0] == "tire.rolling_coefficient")
+      lines.push_back("Identified " + row[0] + " = " + row[3] + " +- " + row[4] + " (nominal " + row[1] + ", truth " +
+                      row[2] + ", error " + row[5] + ").");
+  lines.push_back(t.thesis_pattern.substr(0, t.thesis_pattern.find(" Ratios:")));
+  return lines;
+}
+
+// The figures the report shows, relative to its folder.
+struct Figures {
+  std::vector<std::string> calibration, identification, compare;
+};
+
+Figures FindFigures(const DemoResult& r, const std::string& folder) {
+  namespace fs = std::filesystem;
+  Figures f;
+  std::error_code ec;
+  const fs::path dir = fs::path(folder) / "calibration";
+  if (fs::is_directory(dir, ec))
+    for (const auto& e : fs::directory_iterator(dir))
+      if (e.path().extension() == ".png") f.calibration.push_back(fs::relative(e.path(), folder).generic_string());
+  std::sort(f.calibration.begin(), f.calibration.end());
+  for (const char* run : {"LC_2_FF_equation_error", "LC_2_FF_simulation", "swing_release_simulation"}) {
+    const fs::path p = fs::path(folder) / "identification" / (std::string(run) + ".png");
+    if (fs::exists(p)) f.identification.push_back(fs::relative(p, folder).generic_string());
+  }
+  for (const auto& p : r.compare_plots) f.compare.push_back("compare/" + p);
+  return f;
+}
+
+}  // namespace
+
+std::string FormatDemoSummary(const DemoResult& result) {
+  const DemoTables t = Tables(result);
+  return FormatSummaryTable(t.calibration) + "\n" + FormatSummaryTable(t.identification) + "\n" +
+         FormatSummaryTable(t.tracking) + "\n" + t.thesis_pattern + "\n";
+}
+
+void WriteDemoReport(const DemoResult& result, const std::string& folder) {
+  const DemoTables in = Tables(result);
+  const Figures plots = FindFigures(result, folder);
   report::HtmlReport h("wmrid: CONCIC III calibration, identification and re-scored tracking");
   auto caption = [](const std::string& path) {
     std::string c = std::filesystem::path(path).stem().string();
@@ -180,11 +247,11 @@ void WriteHtmlReport(const ReportInputs& in) {
   h.Note("Every measurement in this report is SYNTHETIC: the bench data and the logged runs were simulated from "
          "datasets/concic3/truth.yaml (the thesis's own hypothesis made concrete: inertia at nominal/1.2, tire "
          "friction x2), with the commands and seeds in each data folder's README. Re-scoring runs the controllers on " +
-         std::string(in.plant_is_model ? "an IDENTIFIED MODEL standing in for the robot: the before/after differences "
+         std::string(result.compare_sources.plant_is_model ? "an IDENTIFIED MODEL standing in for the robot: the before/after differences "
                                          "are predictions, not measurements." :
                                          "that same truth plant, which a real robot would replace."));
   h.Heading("Summary");
-  h.List(in.summary);
+  h.List(Headlines(in));
   h.Heading("What was measured");
   h.List({"Bench calibrations (thesis App. B): DAC voltage against amplifier current for AMP_A and AMP_B, ramped up "
           "and down in both polarities; voltage-mode no-load runs of Set_A and Set_B forward and reverse (voltage, "
@@ -194,7 +261,7 @@ void WriteHtmlReport(const ReportInputs& in) {
           "angle."});
   h.Heading("1. Calibration");
   table(in.calibration);
-  for (const auto& p : in.calibration_plots) h.Image(p, caption(p), 800);
+  for (const auto& p : plots.calibration) h.Image(p, caption(p), 800);
   h.Heading("2. Identification");
   table(in.identification);
   if (!in.identification_remarks.empty()) {
@@ -203,12 +270,12 @@ void WriteHtmlReport(const ReportInputs& in) {
   }
   h.Paragraph("Measured against model for a lane change under FF, and the free swing; every run's plots are in "
               "identification/ beside this report, with identification.txt.");
-  for (const auto& p : in.identification_plots) h.Image(p, caption(p), 900);
+  for (const auto& p : plots.identification) h.Image(p, caption(p), 900);
   h.Heading("3. Tracking before and after");
   table(in.tracking);
   h.Heading("The thesis's explanation, tested", 3);
   h.Paragraph(in.thesis_pattern);
-  for (const auto& p : in.compare_plots) h.Image(p, caption(p), 1000);
+  for (const auto& p : plots.compare) h.Image(p, caption(p), 1000);
   h.Heading("Full tracking tables (thesis layout)", 3);
   h.Preformatted(in.compare_text);
   h.Heading("Assumptions");
@@ -220,8 +287,8 @@ void WriteHtmlReport(const ReportInputs& in) {
           "wmrid_bench_identification --seeds 50); read the intervals as optimistic.",
           "The torque constant comes from the no-load bench runs (V - I R_a = K_t w): currents alone cannot separate "
           "mass from torque constant.",
-          "Generated in " + Num(in.seconds, 3) + " s by `wmrid demo`."});
-  WriteFileAtomic((std::filesystem::path(in.out_dir) / "report.html").string(), h.Render());
+          "Generated in " + Num(result.seconds, 3) + " s by `wmrid demo`."});
+  WriteFileAtomic((std::filesystem::path(folder) / "report.html").string(), h.Render());
 }
 
-}  // namespace wmrid::app
+}  // namespace wmrid::report

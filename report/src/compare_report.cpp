@@ -1,32 +1,16 @@
-#include "compare_output.hpp"
+#include "wmrid/report/compare_report.hpp"
 
 #include <filesystem>
-#include <fstream>
 
 #include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/datasets/csv.hpp"
-#include "wmrid/datasets/error.hpp"
 #include "wmrid/report/compare_figures.hpp"
 
-namespace wmrid::app {
-namespace fs = std::filesystem;
+namespace wmrid::report {
 
-void PrepareOutputFolder(const std::string& folder) {
-  std::error_code ec;
-  fs::create_directories(folder, ec);
-  if (ec) throw InputError(folder, 0, 0, "", "cannot create the output folder: " + ec.message());
-  const fs::path probe = fs::path(folder) / ".wmrid-write-probe";
-  {
-    std::ofstream f(probe);
-    if (!f || !(f << "x") || !f.flush()) {
-      throw InputError(folder, 0, 0, "", "the output folder is not writable");
-    }
-  }
-  fs::remove(probe, ec);
-}
-
-std::vector<std::string> WriteCompareOutputs(const CompareResult& r, const CompareOptions& o,
-                                             const CompareSources& s, const std::string& folder) {
+std::vector<std::string> WriteCompareReport(const CompareResult& r, const CompareOptions& o,
+                                            const control::CompareSources& s, const std::string& folder) {
+  namespace fs = std::filesystem;
   PrepareOutputFolder(folder);
   WriteFileAtomic((fs::path(folder) / "compare.txt").string(), control::FormatCompareTables(r, o, s));
   WriteFileAtomic((fs::path(folder) / "compare.json").string(), DumpJson(control::ToJson(r, s)) + "\n");
@@ -45,11 +29,11 @@ std::vector<std::string> WriteCompareOutputs(const CompareResult& r, const Compa
   const fs::path plot_dir = fs::path(folder) / "plots";
   fs::create_directories(plot_dir);
   std::vector<std::string> written;
-  for (const auto& [name, figure] : report::CompareFigures(r, o)) {
+  for (const auto& [name, figure] : CompareFigures(r, o)) {
     plot::SavePng(figure, (plot_dir / name).string());
     written.push_back("plots/" + name);
   }
   return written;
 }
 
-}  // namespace wmrid::app
+}  // namespace wmrid::report
