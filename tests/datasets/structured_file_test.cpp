@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "test_util.hpp"
 #include "wmrid/datasets/structured_file.hpp"
@@ -77,6 +78,50 @@ TEST(StructuredFile, WellFormedDocumentsOpen) {
                               "datasets/concic3/identify.yaml"}) {
     EXPECT_NO_THROW(Open(shipped)) << shipped;
   }
+}
+
+// StructuredReader: the typed reads every structured-file reader shares, each failure naming the
+// file and the dotted key it was given.
+struct Reads {
+  ScratchDir dir;
+  std::string path;
+  cv::FileStorage fs;
+  explicit Reads(const std::string& yaml) : path(dir.Write("r.yaml", yaml)) { OpenStructuredFile(path, false, &fs); }
+  cv::FileNode operator[](const char* key) const { return fs.root()[key]; }
+};
+
+TEST(StructuredReader, ReadsEachTypeWithinItsDomain) {
+  const Reads f("n: -2.5\np: 3\ni: 7\nb: true\nz: 0\nw: hold\nc: 4\nl: [a, b]\n");
+  const StructuredReader rd{f.path};
+  EXPECT_EQ(rd.Num(f["n"], "n"), -2.5);
+  EXPECT_EQ(rd.Pos(f["p"], "p"), 3.0);
+  EXPECT_EQ(rd.Int(f["i"], "i", 0, 10), 7);
+  EXPECT_TRUE(rd.Bool(f["b"], "b"));
+  EXPECT_FALSE(rd.Bool(f["z"], "z"));
+  EXPECT_EQ(rd.OneOf(f["w"], "w", {"hold", "linear"}), "hold");
+  EXPECT_EQ(rd.Words(f["l"], "l"), (std::vector<std::string>{"a", "b"}));
+  const StructuredReader columns{f.path, true};
+  EXPECT_EQ(columns.Str(f["c"], "c"), "4");  // a CSV column by number
+  EXPECT_EQ(StructuredReader::Join("", "rate_hz"), "rate_hz");
+  EXPECT_EQ(StructuredReader::Join("csv", "period_s"), "csv.period_s");
+}
+
+TEST(StructuredReader, NamesTheFileAndTheKeyOfEveryBadValue) {
+  const Reads f("s: word\nneg: -1\nfrac: 2.5\nbig: 11\nb: 2\nw: mean\nc: 4\nm: {a: 1, x: 2}\ne: []\n");
+  const StructuredReader rd{f.path};
+  ExpectInputError([&] { rd.Num(f["s"], "solver.s"); }, Expected{f.path, 0, 0, "solver.s", "expected a number"});
+  ExpectInputError([&] { rd.Pos(f["neg"], "neg"); }, Expected{f.path, 0, 0, "neg", "expected a positive number"});
+  ExpectInputError([&] { rd.Int(f["frac"], "frac", 0, 10); }, Expected{f.path, 0, 0, "frac", "expected an integer in [0, 10]"});
+  ExpectInputError([&] { rd.Int(f["big"], "big", 0, 10); }, Expected{f.path, 0, 0, "big", "expected an integer in [0, 10]"});
+  ExpectInputError([&] { rd.Bool(f["b"], "b"); }, Expected{f.path, 0, 0, "b", "expected true or false"});
+  ExpectInputError([&] { rd.OneOf(f["w"], "w", {"hold", "linear"}); },
+                   Expected{f.path, 0, 0, "w", "'mean' is not one of: hold, linear"});
+  ExpectInputError([&] { rd.Str(f["c"], "c"); }, Expected{f.path, 0, 0, "c", "expected a word"});
+  ExpectInputError([&] { rd.Keys(f["m"], "m", {"a", "b"}); },
+                   Expected{f.path, 0, 0, "m.x", "unknown key (expected one of: a, b)"});
+  ExpectInputError([&] { rd.Keys(f["s"], "s", {"a"}); }, Expected{f.path, 0, 0, "s", "expected a map"});
+  ExpectInputError([&] { rd.Seq(f["e"], "e"); }, Expected{f.path, 0, 0, "e", "expected a non-empty list"});
+  ExpectInputError([&] { rd.Words(f["e"], "e"); }, Expected{f.path, 0, 0, "e", "expected a non-empty list of names"});
 }
 
 }  // namespace

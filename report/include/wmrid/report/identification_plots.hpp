@@ -1,6 +1,6 @@
-// Figures of an identification (wmrid identify --report), built from plain vectors so that
-// report/ depends on no other wmrid layer: the equation-error residuals of a fitted run, the
-// output error's shooting residuals and innovations, and the simulation of a run under its
+// Figures of an identification (wmrid identify --report), built from plain vectors that
+// identification_report.hpp fills from a result: the equation-error residuals of a fitted run,
+// the output error's shooting residuals and innovations, and the simulation of a run under its
 // logged DAC input. Every vector is indexed by log row k (time k * period_s); NaN = no value.
 #pragma once
 
