@@ -2,12 +2,18 @@
 """Lines of every C++ function (and lambda-holding function) body in the files given, longest first.
 
     scripts/function-lengths.py apps/*.cpp apps/*.hpp [--max N]
+    scripts/function-lengths.py apps --max 80 --max-total 1200
+
+A folder stands for every file in it (C++ sources are read for functions, every file counts to
+the total, as `wc -l folder/*` does).
 
 A function is a brace block opened at namespace or class scope whose header (the text since the
 previous ';', '{' or '}') has a parameter list and is not a class, struct, enum, namespace or an
 initialiser. Its length counts the lines from the header's first line to the closing brace.
-Strings, character literals and comments are skipped. With --max N, exits 1 if one is longer.
+Strings, character literals and comments are skipped. With --max N, exits 1 if one is longer;
+with --max-total N, exits 1 if the files hold more than N lines in all.
 """
+import pathlib
 import re
 import sys
 
@@ -78,19 +84,34 @@ def functions(path):
     return found
 
 
+def option(argv, name):
+    if name not in argv:
+        return None, argv
+    k = argv.index(name)
+    return int(argv[k + 1]), argv[:k] + argv[k + 2:]
+
+
 def main(argv):
-    limit = None
-    if "--max" in argv:
-        k = argv.index("--max")
-        limit = int(argv[k + 1])
-        argv = argv[:k] + argv[k + 2:]
-    rows = sorted((f for p in argv for f in functions(p)), reverse=True)
+    limit, argv = option(argv, "--max")
+    total_limit, argv = option(argv, "--max-total")
+    files = []
+    for a in argv:
+        p = pathlib.Path(a)
+        files += sorted(str(f) for f in p.iterdir() if f.is_file()) if p.is_dir() else [a]
+    cpp = [f for f in files if f.endswith((".cpp", ".hpp", ".h", ".cc"))]
+    rows = sorted((f for p in cpp for f in functions(p)), reverse=True)
     for n, path, line, name in rows:
         print(f"{n:5d}  {path}:{line}  {name}")
+    total = sum(open(f, encoding="utf-8").read().count("\n") for f in files)
+    print(f"{total:5d}  lines in {len(files)} files")
+    status = 0
     if limit is not None and rows and rows[0][0] > limit:
-        print(f"function-lengths: {rows[0][1]}:{rows[0][2]} {rows[0][3]} has {rows[0][0]} lines (> {limit})")
-        return 1
-    return 0
+        print(f"function-lengths: {rows[0][1]}:{rows[0][2]} {rows[0][3]} has {rows[0][0]} lines (more than {limit})")
+        status = 1
+    if total_limit is not None and total > total_limit:
+        print(f"function-lengths: {total} lines in all (more than {total_limit})")
+        status = 1
+    return status
 
 
 if __name__ == "__main__":

@@ -31,3 +31,15 @@ add_subdirectory(reliability)
 # line, on planted arrows the table forbids.
 add_test(NAME check_layers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh ${PROJECT_SOURCE_DIR})
 add_test(NAME check_layers_fails_on_planted_arrows COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/test-check-layers.sh)
+# apps/ stays a thin command line: under 1,200 lines in all, no function over 80 lines
+# (scripts/function-lengths.py), and the measure sees a planted 82-line function.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME apps_stay_thin
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/function-lengths.py apps --max 80 --max-total 1200
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME function_lengths_names_a_long_function
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/function-lengths.py
+                 tests/data/function_lengths/long_function.cpp --max 80
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(function_lengths_names_a_long_function PROPERTIES
+                     PASS_REGULAR_EXPRESSION "long_function.cpp:3 Long has 82 lines \\(more than 80\\)")
