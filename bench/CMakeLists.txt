@@ -9,6 +9,8 @@ wmrid_set_warnings(wmrid_bench_control)
 add_executable(wmrid_bench_identification bench_identification.cpp)
 target_link_libraries(wmrid_bench_identification PRIVATE wmrid::identification wmrid::control wmrid::datasets benchmark::benchmark)
 wmrid_set_warnings(wmrid_bench_identification)
+# The seed-spread study it shares with the reduced test (tests/identification/spread.hpp).
+target_include_directories(wmrid_bench_identification PRIVATE ${PROJECT_SOURCE_DIR}/tests/identification)
 add_executable(wmrid_bench_import bench_import.cpp)
 target_link_libraries(wmrid_bench_import PRIVATE wmrid::datasets benchmark::benchmark)
 wmrid_set_warnings(wmrid_bench_import)

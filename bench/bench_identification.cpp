@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-#include "../tests/identification/spread.hpp"
+#include "spread.hpp"
 #include "wmrid/control/runner.hpp"
 #include "wmrid/datasets/params_io.hpp"
 #include "wmrid/identification/identify.hpp"
