@@ -3,9 +3,10 @@
 wmrid_layer(NAME report
   SOURCES
     src/plot.cpp
+    src/png.cpp
     src/html.cpp
     src/calibration_figures.cpp
     src/compare_figures.cpp
     src/identification_plots.cpp
   DEPS wmrid::calibration wmrid::control opencv_core
-  PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)
+  PRIVATE_DEPS opencv_imgproc ZLIB::ZLIB)

@@ -9,8 +9,9 @@ packages=(
   libopencv-dev libcli11-dev libboost-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev
-  libsqlite3-dev libzstd-dev liblz4-dev
+  libsqlite3-dev libzstd-dev liblz4-dev zlib1g-dev libfast-float-dev
   pybind11-dev python3-dev python3-pytest python3-numpy python3-matplotlib
+  python3-scipy python3-yaml
 )
 
 missing=()

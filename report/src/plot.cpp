@@ -12,8 +12,9 @@
 #include <limits>
 #include <stdexcept>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "wmrid/report/png.hpp"
 
 namespace wmrid::plot {
 namespace {
@@ -892,10 +893,7 @@ void SavePng(const Figure& figure, const std::string& path) {
   namespace fs = std::filesystem;
   if (path.empty()) throw std::runtime_error("plot::SavePng: empty path");
   const cv::Mat img = Render(figure);
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", img, png)) {
-    throw std::runtime_error("plot::SavePng: PNG encoding failed for '" + path + "'");
-  }
+  const std::vector<std::uint8_t> png = EncodePng(img);
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
