@@ -9,6 +9,7 @@
 #include "wmrid/datasets/cdr.hpp"
 #include "wmrid/datasets/import.hpp"
 #include "wmrid/datasets/mcap.hpp"
+#include "wmrid/datasets/run_log.hpp"
 
 namespace {
 
@@ -55,6 +56,40 @@ void BM_McapJointStateHour(benchmark::State& state) {
   state.counters["file_MB"] = static_cast<double>(bytes.size()) / 1e6;
 }
 BENCHMARK(BM_McapJointStateHour)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One hour of a 100 Hz run log (7 columns, about 40 MB of CSV) read back: the CSV reader's
+// throughput, in file bytes per second of wall time.
+void BM_ReadRunLogHour(benchmark::State& state) {
+  wmrid::RunLog log;
+  log.robot = "concic3";
+  log.trajectory = "bench-read";
+  log.control_period_s = 0.01;
+  for (int k = 0; k < 360000; ++k) {
+    const double t = 0.01 * k;
+    log.t_s.push_back(t);
+    log.wheel_left_rad.push_back(3.1 * t + 0.2 * std::sin(t));
+    log.wheel_right_rad.push_back(2.9 * t - 0.3 * std::cos(1.3 * t));
+    log.dac_left_V.push_back(4.0 * std::sin(0.27 * t));
+    log.dac_right_V.push_back(3.0 * std::cos(0.41 * t));
+    log.current_left_A.push_back(2.5 * std::sin(0.27 * t + 0.1));
+    log.current_right_A.push_back(1.5 * std::cos(0.41 * t - 0.2));
+  }
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "wmrid_bench_read_run_log_hour.csv").string();
+  wmrid::WriteRunLog(path, log);
+  const auto bytes = static_cast<double>(std::filesystem::file_size(path));
+  std::size_t rows = 0;
+  for (auto _ : state) {
+    const wmrid::RunLog back = wmrid::ReadRunLog(path);
+    rows = back.size();
+    benchmark::DoNotOptimize(rows);
+  }
+  std::filesystem::remove(path);
+  state.counters["file_MB"] = bytes / 1e6;
+  state.counters["rows"] = static_cast<double>(rows);
+  state.SetBytesProcessed(static_cast<std::int64_t>(bytes) * state.iterations());
+}
+BENCHMARK(BM_ReadRunLogHour)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

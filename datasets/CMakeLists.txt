@@ -28,3 +28,6 @@ find_path(WMRID_LZ4_INCLUDE lz4frame.h REQUIRED)
 find_library(WMRID_LZ4_LIB lz4 REQUIRED)
 target_include_directories(wmrid_datasets PRIVATE ${WMRID_SQLITE3_INCLUDE} ${WMRID_ZSTD_INCLUDE} ${WMRID_LZ4_INCLUDE})
 target_link_libraries(wmrid_datasets PRIVATE ${WMRID_SQLITE3_LIB} ${WMRID_ZSTD_LIB} ${WMRID_LZ4_LIB})
+# The CSV reader's number parser (header-only, Debian libfast-float-dev).
+find_path(WMRID_FAST_FLOAT_INCLUDE fast_float/fast_float.h REQUIRED)
+target_include_directories(wmrid_datasets PRIVATE ${WMRID_FAST_FLOAT_INCLUDE})

@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstring>
@@ -199,19 +200,22 @@ std::string ReadFileBytes(const std::string& path) {
   if (static_cast<std::uint64_t>(st.st_size) > kMaxInputBytes) throw too_large();
   const int flags = ::fcntl(fd, F_GETFL);
   if (flags >= 0) ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
-  std::string bytes;
-  bytes.reserve(static_cast<std::size_t>(st.st_size));
-  char buf[1 << 16];
+  // Read straight into the string, sized from fstat plus one byte so that a file that grew while
+  // it was read is seen (and read on, up to the limit).
+  std::string bytes(static_cast<std::size_t>(st.st_size) + 1, '\0');
+  std::size_t size = 0;
   for (;;) {
-    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (size == bytes.size()) bytes.resize(std::min<std::size_t>(2 * bytes.size(), kMaxInputBytes + 1));
+    const ssize_t n = ::read(fd, bytes.data() + size, bytes.size() - size);
     if (n < 0) {
       if (errno == EINTR) continue;
       throw InputError(path, 0, 0, "", std::string("cannot read: ") + std::strerror(errno));
     }
     if (n == 0) break;
-    bytes.append(buf, static_cast<std::size_t>(n));
-    if (bytes.size() > kMaxInputBytes) throw too_large();  // the file grew while it was read
+    size += static_cast<std::size_t>(n);
+    if (size > kMaxInputBytes) throw too_large();  // the file grew while it was read
   }
+  bytes.resize(size);
   return bytes;
 }
 

@@ -2,9 +2,12 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <set>
 #include <stdexcept>
 #include <system_error>
+
+#include <fast_float/fast_float.h>
 
 #include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/datasets/error.hpp"
@@ -45,6 +48,33 @@ NumberStatus ParseNumberStatus(std::string_view text, double* value) {
   if (!std::isfinite(v)) return NumberStatus::kNonFinite;
   *value = v;
   return NumberStatus::kOk;
+}
+
+// ParseNumberStatus for an already trimmed cell, through fast_float (several times faster than
+// std::from_chars on this libstdc++). fast_float 3.9 reports neither overflow nor underflow, so
+// every value that is not a normal double (zero included) is parsed again by ParseNumberStatus,
+// which tells them apart; both round correctly, so the bits are the same either way.
+NumberStatus ParseTrimmedNumber(std::string_view text, double* value) {
+  const char* first = text.data();
+  const char* const last = first + text.size();
+  const bool plus = first != last && *first == '+';
+  if (plus) ++first;
+  if (first != last && !(plus && (*first == '+' || *first == '-'))) {
+    double v = 0;
+    const auto [end, ec] = fast_float::from_chars(first, last, v);
+    if (end == last && ec == std::errc() && std::isnormal(v)) {
+      *value = v;
+      return NumberStatus::kOk;
+    }
+  }
+  return ParseNumberStatus(text, value);
+}
+
+bool HasNonAscii(std::string_view s) {
+  for (char c : s) {
+    if (static_cast<unsigned char>(c) >= 0x80) return true;
+  }
+  return false;
 }
 
 // 1-based character (code point) position of byte offset `byte` of `line`.
@@ -108,6 +138,53 @@ std::vector<Cell> SplitCells(std::string_view line) {
     start = comma + 1;
   }
   return cells;
+}
+
+// The checks of one data row, in the order the messages name them; throws the first problem's
+// InputError. Called only for a row the fast pass of ParseCsv could not take.
+[[noreturn]] void ParseRowSlowly(const std::string& path, std::string_view line, int number,
+                                 const std::vector<std::string>& header, const std::vector<bool>& is_text) {
+  const std::vector<Cell> cells = SplitCells(line);
+  const std::size_t n = header.size();
+  if (cells.size() != n) {
+    const int col = cells.size() > n ? CharColumn(line, cells[n].offset) : CharColumn(line, line.size());
+    std::string msg = "row has " + std::to_string(cells.size()) + " cells but the header has " +
+                      std::to_string(n);
+    if (line.find_first_of(";\t") != std::string_view::npos) msg += kDelimiterHint;
+    throw InputError(path, number, col, "", msg);
+  }
+  for (std::size_t c = 0; c < n; ++c) {
+    const Cell& cell = cells[c];
+    const int col = CharColumn(line, cell.offset);
+    const std::string& name = header[c];
+    if (cell.text.empty()) throw InputError(path, number, col, "", "empty cell in column '" + name + "'");
+    if (is_text[c]) {
+      // The characters FormatCsv refuses in a text cell: a cell it could not write back.
+      const std::size_t odd = cell.text.find_first_of(";\t\"");
+      if (odd != std::string_view::npos) {
+        throw InputError(path, number, CharColumn(line, cell.offset + odd), "",
+                         "text cell in column '" + name + "' holds ';', a tab or a quote");
+      }
+      continue;
+    }
+    double v = 0;
+    const std::string shown(cell.text);
+    switch (ParseNumberStatus(cell.text, &v)) {
+      case NumberStatus::kOk:
+        break;
+      case NumberStatus::kNonFinite:
+        throw InputError(path, number, col, "", "non-finite value '" + shown + "' in column '" + name + "'");
+      case NumberStatus::kOutOfRange:
+        throw InputError(path, number, col, "", "number '" + shown + "' out of range in column '" + name + "'");
+      case NumberStatus::kNotANumber: {
+        std::string msg = "not a number: '" + shown + "' in column '" + name + "'";
+        if (shown.find_first_of(";\t") != std::string::npos) msg += kDelimiterHint;
+        throw InputError(path, number, col, "", msg);
+      }
+    }
+  }
+  throw std::logic_error("ParseCsv: " + path + ":" + std::to_string(number) +
+                         ": the fast pass refused a row the full checks accept");
 }
 
 bool IsMetaKeyChar(char c) {
@@ -220,22 +297,32 @@ CsvTable ParseCsv(const std::string& path, std::string_view content, const CsvRe
   while (!lines.empty() && IsBlank(lines.back())) lines.pop_back();
   if (lines.empty()) throw InputError(path, 0, 0, "", "empty file");
 
+  // The per-line UTF-8, BOM and carriage-return checks only where the whole file says they can
+  // find something: plain ASCII holds neither invalid UTF-8 nor a BOM.
+  const bool non_ascii = HasNonAscii(content);
+  const bool any_cr = content.find('\r') != std::string_view::npos;
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const int number = static_cast<int>(i) + 1;
-    const std::size_t bad = FindInvalidUtf8(lines[i]);
-    if (bad != std::string_view::npos) {
-      throw InputError(path, number, CharColumn(lines[i], bad), "", "invalid UTF-8");
+    if (non_ascii) {
+      const std::size_t bad = FindInvalidUtf8(lines[i]);
+      if (bad != std::string_view::npos) {
+        throw InputError(path, number, CharColumn(lines[i], bad), "", "invalid UTF-8");
+      }
     }
-    const std::size_t cr = lines[i].find('\r');
-    if (cr != std::string_view::npos) {
-      throw InputError(path, number, CharColumn(lines[i], cr), "",
-                       "carriage return inside a line (line ends must be LF or CRLF)");
+    if (any_cr) {
+      const std::size_t cr = lines[i].find('\r');
+      if (cr != std::string_view::npos) {
+        throw InputError(path, number, CharColumn(lines[i], cr), "",
+                         "carriage return inside a line (line ends must be LF or CRLF)");
+      }
     }
-    // A second BOM (files concatenated or saved twice) would glue U+FEFF to a column name.
-    const std::size_t bom = lines[i].find(kBom);
-    if (bom != std::string_view::npos) {
-      throw InputError(path, number, CharColumn(lines[i], bom), "",
-                       "byte order mark (U+FEFF) inside the file: only one, at the very start, is allowed");
+    if (non_ascii) {
+      // A second BOM (files concatenated or saved twice) would glue U+FEFF to a column name.
+      const std::size_t bom = lines[i].find(kBom);
+      if (bom != std::string_view::npos) {
+        throw InputError(path, number, CharColumn(lines[i], bom), "",
+                         "byte order mark (U+FEFF) inside the file: only one, at the very start, is allowed");
+      }
     }
     if (IsBlank(lines[i])) throw InputError(path, number, 0, "", "blank line");
   }
@@ -315,52 +402,46 @@ CsvTable ParseCsv(const std::string& path, std::string_view content, const CsvRe
     }
   }
 
-  // Rows.
+  // Rows: a fast pass per row that only splits and converts; a row it cannot take as it is goes
+  // through ParseRowSlowly, which finds the problem and throws the message naming it.
+  const std::size_t n = table.header.size();
+  const std::size_t data_rows = lines.size() - i - 1;
+  table.row_line.reserve(data_rows);
+  for (std::size_t c = 0; c < n; ++c) {
+    if (num[c]) num[c]->reserve(data_rows);
+    if (txt[c]) txt[c]->reserve(data_rows);
+  }
   for (++i; i < lines.size(); ++i) {
     const std::string_view line = lines[i];
-    const int number = static_cast<int>(i) + 1;
-    const std::vector<Cell> cells = SplitCells(line);
-    const std::size_t n = table.header.size();
-    if (cells.size() != n) {
-      const int col = cells.size() > n ? CharColumn(line, cells[n].offset) : CharColumn(line, line.size());
-      std::string msg = "row has " + std::to_string(cells.size()) + " cells but the header has " +
-                        std::to_string(n);
-      if (line.find_first_of(";\t") != std::string_view::npos) msg += kDelimiterHint;
-      throw InputError(path, number, col, "", msg);
-    }
-    for (std::size_t c = 0; c < n; ++c) {
-      const Cell& cell = cells[c];
-      const int col = CharColumn(line, cell.offset);
-      const std::string& name = table.header[c];
-      if (cell.text.empty()) throw InputError(path, number, col, "", "empty cell in column '" + name + "'");
-      if (is_text[c]) {
-        // The characters FormatCsv refuses in a text cell: a cell it could not write back.
-        const std::size_t odd = cell.text.find_first_of(";\t\"");
-        if (odd != std::string_view::npos) {
-          throw InputError(path, number, CharColumn(line, cell.offset + odd), "",
-                           "text cell in column '" + name + "' holds ';', a tab or a quote");
-        }
-        txt[c]->emplace_back(cell.text);
-        continue;
+    const char* p = line.data();
+    const char* const end = p + line.size();
+    bool ok = true;
+    for (std::size_t c = 0; c < n && ok; ++c) {
+      const bool last = c + 1 == n;
+      const auto* comma = static_cast<const char*>(std::memchr(p, ',', static_cast<std::size_t>(end - p)));
+      if (last ? comma != nullptr : comma == nullptr) {
+        ok = false;
+        break;
       }
-      double v = 0;
-      const std::string shown(cell.text);
-      switch (ParseNumberStatus(cell.text, &v)) {
-        case NumberStatus::kOk:
-          num[c]->push_back(v);
-          break;
-        case NumberStatus::kNonFinite:
-          throw InputError(path, number, col, "", "non-finite value '" + shown + "' in column '" + name + "'");
-        case NumberStatus::kOutOfRange:
-          throw InputError(path, number, col, "", "number '" + shown + "' out of range in column '" + name + "'");
-        case NumberStatus::kNotANumber: {
-          std::string msg = "not a number: '" + shown + "' in column '" + name + "'";
-          if (shown.find_first_of(";\t") != std::string::npos) msg += kDelimiterHint;
-          throw InputError(path, number, col, "", msg);
-        }
+      const char* a = p;
+      const char* b = last ? end : comma;
+      while (a < b && *a == ' ') ++a;
+      while (b > a && b[-1] == ' ') --b;
+      const std::string_view cell(a, static_cast<std::size_t>(b - a));
+      if (cell.empty()) {
+        ok = false;
+      } else if (is_text[c]) {
+        ok = cell.find_first_of(";\t\"") == std::string_view::npos;
+        if (ok) txt[c]->emplace_back(cell);
+      } else {
+        double v = 0;
+        ok = ParseTrimmedNumber(cell, &v) == NumberStatus::kOk;
+        if (ok) num[c]->push_back(v);
       }
+      p = last ? end : comma + 1;
     }
-    table.row_line.push_back(number);
+    if (!ok) ParseRowSlowly(path, line, static_cast<int>(i) + 1, table.header, is_text);
+    table.row_line.push_back(static_cast<int>(i) + 1);
   }
   if (table.rows() < options.min_rows) {
     throw InputError(path, table.header_line, 0, "",

@@ -80,7 +80,7 @@ void RequireDac(const RunLog& log, const std::string& what) {
 RunLog ReadRunLog(const std::string& path) {
   CsvReadOptions options;
   options.required.assign(std::begin(kRequired), std::end(kRequired));
-  const CsvTable t = ReadCsv(path, options);
+  CsvTable t = ReadCsv(path, options);
 
   RunLog log;
   log.path = path;
@@ -151,33 +151,36 @@ RunLog ReadRunLog(const std::string& path) {
                          std::to_string(t.rows()));
   }
 
-  log.t_s = t.Column("t_s");
-  log.wheel_left_rad = t.Column("wheel_left_rad");
-  log.wheel_right_rad = t.Column("wheel_right_rad");
+  // The columns move out of the table (Column() has checked that each exists and is numeric).
+  const auto take = [&t](const char* name) { return std::move(const_cast<std::vector<double>&>(t.Column(name))); };
+  log.t_s = take("t_s");
+  log.wheel_left_rad = take("wheel_left_rad");
+  log.wheel_right_rad = take("wheel_right_rad");
   if (dac_l) {
-    log.dac_left_V = t.Column("dac_left_V");
-    log.dac_right_V = t.Column("dac_right_V");
+    log.dac_left_V = take("dac_left_V");
+    log.dac_right_V = take("dac_right_V");
   }
-  log.current_left_A = t.Column("current_left_A");
-  log.current_right_A = t.Column("current_right_A");
-  if (t.Has("swing_rad")) log.swing_rad = t.Column("swing_rad");
+  log.current_left_A = take("current_left_A");
+  log.current_right_A = take("current_right_A");
+  if (t.Has("swing_rad")) log.swing_rad = take("swing_rad");
   if (desired == 4) {
-    log.s_d_m = t.Column("s_d_m");
-    log.psi_d_rad = t.Column("psi_d_rad");
-    log.u1_d_mps = t.Column("u1_d_mps");
-    log.u6_d_radps = t.Column("u6_d_radps");
+    log.s_d_m = take("s_d_m");
+    log.psi_d_rad = take("psi_d_rad");
+    log.u1_d_mps = take("u1_d_mps");
+    log.u6_d_radps = take("u6_d_radps");
   }
   for (const auto& name : t.header) {
-    if (!IsStandardColumn(name)) log.extra_columns.emplace_back(name, t.Column(name));
+    if (!IsStandardColumn(name)) log.extra_columns.emplace_back(name, take(name.c_str()));
   }
 
   const double T = log.control_period_s;
   for (std::size_t i = 1; i < log.t_s.size(); ++i) {
     const double dt = log.t_s[i] - log.t_s[i - 1];
+    if (dt > 0 && std::abs(dt - T) <= kRunLogPeriodTolerance * T) continue;
     const int line = t.row_line[i];
     const std::string step = "t_s " + FormatNumber(log.t_s[i]) + " after " + FormatNumber(log.t_s[i - 1]);
     if (!(dt > 0)) throw InputError(path, line, 0, "", "t_s not strictly increasing: " + step);
-    if (std::abs(dt - T) > kRunLogPeriodTolerance * T) {
+    {
       if (dt > 1.5 * T) {
         throw InputError(path, line, 0, "",
                          "gap in t_s: " + step + " (" + FormatNumber(dt / T) + " control periods of " +

@@ -1,7 +1,9 @@
 #include "wmrid/datasets/csv.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstring>
+#include <string>
 #include <limits>
 #include <random>
 
@@ -271,6 +273,49 @@ TEST(Csv, ParseNumber) {
   EXPECT_FALSE(ParseNumber("1e999", &v));
   EXPECT_EQ(FormatNumber(0.1), "0.1");
   EXPECT_THROW(FormatNumber(INFINITY), std::invalid_argument);
+}
+
+
+// The rows' fast number path (fast_float) against std::from_chars, the reference every message
+// and every round trip was written for: the same bits for every accepted cell, the same refusal
+// (and message) for every other one.
+TEST(Csv, CellNumbersMatchFromChars) {
+  std::mt19937_64 rng(11);
+  std::vector<std::string> cells = {"0", "-0", "+0", "0.0", "1", "-1", "+7.25", "1e-300", "4.9e-324",
+                                    "2.2250738585072014e-308", "2.225073858507201e-308", "1.7976931348623157e308",
+                                    ".5", "5.", "-.5", "1E5", "1e+05", "00012", "123456789012345678901234567890"};
+  std::uniform_real_distribution<double> unit(-1, 1);
+  std::uniform_int_distribution<int> exponent(-320, 300);
+  for (int k = 0; k < 2000; ++k) {
+    const double v = unit(rng) * std::pow(10.0, exponent(rng));
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    cells.emplace_back(buf, r.ptr);
+  }
+  std::string csv = "x\n";
+  for (const auto& c : cells) csv += c + "\n";
+  const CsvTable t = ParseCsv("cells.csv", csv);
+  const auto& x = t.Column("x");
+  ASSERT_EQ(x.size(), cells.size());
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    std::string_view text = cells[k];
+    if (text.front() == '+') text.remove_prefix(1);
+    double ref = 0;
+    const auto r = std::from_chars(text.data(), text.data() + text.size(), ref);
+    if (r.ec == std::errc::result_out_of_range) continue;  // refused below, separately
+    ASSERT_EQ(r.ec, std::errc()) << cells[k];
+    EXPECT_TRUE(SameBits(x[k], ref)) << cells[k];
+  }
+  for (const char* bad : {"1e-400", "1e999", "-1e999", "inf", "-inf", "nan", "+-1", "++1", "--1", "1e", "0x10", "1,5"}) {
+    const std::string one = std::string("a,b\n1,") + bad + "\n";
+    EXPECT_THROW(ParseCsv("bad.csv", one), InputError) << bad;
+  }
+  ExpectInputError([] { ParseCsv("bad.csv", "a,b\n1,2\n3,1e-400\n"); }, {"bad.csv", 3, 3, "", "out of range in column 'b'"});
+  ExpectInputError([] { ParseCsv("bad.csv", "a,b\n1,2\n3,-inf\n"); }, {"bad.csv", 3, 3, "", "non-finite value '-inf'"});
+  ExpectInputError([] { ParseCsv("bad.csv", "a,b\n1,2\n3, +-4\n"); }, {"bad.csv", 3, 4, "", "not a number: '+-4'"});
+  ExpectInputError([] { ParseCsv("bad.csv", "a,b\n1,2\n3,4,5\n"); }, {"bad.csv", 3, 5, "", "row has 3 cells"});
+  ExpectInputError([] { ParseCsv("bad.csv", "a,b\n1,2\n3\n"); }, {"bad.csv", 3, 2, "", "row has 1 cells"});
+  ExpectInputError([] { ParseCsv("bad.csv", "a,b\n1,2\n3, \n"); }, {"bad.csv", 3, 4, "", "empty cell in column 'b'"});
 }
 
 }  // namespace
