@@ -20,8 +20,10 @@
 #include "wmrid/datasets/import.hpp"
 #include "wmrid/datasets/mcap.hpp"
 #include "wmrid/datasets/params_io.hpp"
+#include "wmrid/datasets/robot_description.hpp"
 #include "wmrid/datasets/run_log.hpp"
 #include "wmrid/identification/identify.hpp"
+#include "wmrid/models/robot/assembly.hpp"
 
 namespace wmrid::fuzz {
 namespace {
@@ -308,6 +310,45 @@ void OneMcap(std::string_view bytes) {
   }
 }
 
+// ---- robot descriptions (file only) ----
+
+// An accepted description must assemble, and its model at rest must be sound: a finite,
+// symmetric mass matrix with a positive diagonal on the independent speeds, finite forward
+// dynamics under zero current, and vertical wheel loads that carry the weight.
+void OneRobot(std::string_view bytes, const std::string& ext) {
+  const RobotFile f = ReadRobotDescription(WriteTemp(bytes, "robot", ext));
+  robot::RobotModel<double> m;
+  try {
+    m = robot::Assemble(f.model);
+  } catch (const std::invalid_argument& e) {
+    throw Violation(std::string("an accepted description does not assemble: ") + e.what());
+  }
+  const robot::Configuration<double> q;
+  const robot::Vec4<double> u = robot::Vec4<double>::Zero();
+  const robot::Mat4<double> M = robot::MassMatrix(m, q);
+  const double scale = M.cwiseAbs().maxCoeff();
+  CheckFinite("the mass matrix", scale);
+  for (int i = 0; i < m.n; ++i) {
+    if (!(M(i, i) > 0)) throw Violation("the mass matrix has a non-positive diagonal entry");
+    for (int j = 0; j < m.n; ++j) {
+      if (std::abs(M(i, j) - M(j, i)) > 1e-9 * scale) throw Violation("the mass matrix is not symmetric");
+    }
+  }
+  const robot::Vec4<double> ud = robot::ForwardDynamics(m, q, u, robot::MotorInput<double>());
+  for (int j = 0; j < m.n; ++j) CheckFinite("forward dynamics at rest", ud[j]);
+  robot::detail::Eval<double> e;
+  robot::detail::Evaluate(m, q, u, e);
+  const robot::Loads<double> loads = robot::WheelLoads(m, q, u, robot::Vec4<double>(robot::Vec4<double>::Zero()));
+  double vertical = 0;
+  for (int c = 0; c < m.n_units; ++c) vertical += loads.unit[c].vertical_N;
+  CheckFinite("the vertical wheel loads", vertical);
+  if (std::abs(vertical - e.weight) > 1e-6 * std::abs(e.weight)) {
+    throw Violation("the vertical wheel loads at rest do not carry the weight");
+  }
+}
+void OneRobotYaml(std::string_view bytes) { OneRobot(bytes, ".yaml"); }
+void OneRobotJson(std::string_view bytes) { OneRobot(bytes, ".json"); }
+
 }  // namespace
 
 const std::vector<Target>& Targets() {
@@ -325,6 +366,8 @@ const std::vector<Target>& Targets() {
       {"import_mapping", &OneImportMapping},
       {"cdr", &OneCdr},
       {"mcap", &OneMcap},
+      {"robot_yaml", &OneRobotYaml},
+      {"robot_json", &OneRobotJson},
   };
   return targets;
 }
