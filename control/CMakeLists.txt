@@ -13,4 +13,5 @@ wmrid_layer(NAME control
     src/compare.cpp
     src/jobs.cpp
     src/output.cpp
+    src/robot_jobs.cpp
   DEPS wmrid::models wmrid::datasets)

@@ -77,13 +77,29 @@ void RequireDac(const RunLog& log, const std::string& what) {
                        " needs the commanded voltages");
 }
 
-RunLog ReadRunLog(const std::string& path) {
-  CsvReadOptions options;
-  options.required.assign(std::begin(kRequired), std::end(kRequired));
-  CsvTable t = ReadCsv(path, options);
+void CheckRunLogTimes(const std::string& path, const std::vector<double>& t_s, const std::vector<int>& row_line,
+                      double period_s) {
+  const double T = period_s;
+  for (std::size_t i = 1; i < t_s.size(); ++i) {
+    const double dt = t_s[i] - t_s[i - 1];
+    if (dt > 0 && std::abs(dt - T) <= kRunLogPeriodTolerance * T) continue;
+    const int line = i < row_line.size() ? row_line[i] : 0;
+    const std::string step = "t_s " + FormatNumber(t_s[i]) + " after " + FormatNumber(t_s[i - 1]);
+    if (!(dt > 0)) throw InputError(path, line, 0, "", "t_s not strictly increasing: " + step);
+    if (dt > 1.5 * T) {
+      throw InputError(path, line, 0, "",
+                       "gap in t_s: " + step + " (" + FormatNumber(dt / T) + " control periods of " +
+                           FormatNumber(T) + " s)");
+    }
+    throw InputError(path, line, 0, "",
+                     "mismatched control period: " + step + ", step " + FormatNumber(dt) +
+                         " s but control_period_s is " + FormatNumber(T));
+  }
+}
 
-  RunLog log;
-  log.path = path;
+RunLogHeader ReadRunLogHeader(const CsvTable& t) {
+  const std::string& path = t.path;
+  RunLogHeader log;
   const auto meta_error = [&](const char* key, const std::string& message) {
     return InputError(path, t.MetaLine(key), 0, "", message);
   };
@@ -124,6 +140,28 @@ RunLog ReadRunLog(const std::string& path) {
   log.synthetic_note = t.Meta("synthetic").value_or("");
   for (const auto& kv : t.metadata) {
     if (!IsReserved(kv.first)) log.extra_metadata.push_back(kv);
+  }
+
+  return log;
+}
+
+RunLog ReadRunLog(const std::string& path) {
+  CsvReadOptions options;
+  options.required.assign(std::begin(kRequired), std::end(kRequired));
+  CsvTable t = ReadCsv(path, options);
+
+  RunLog log;
+  log.path = path;
+  {
+    RunLogHeader h = ReadRunLogHeader(t);
+    log.robot = std::move(h.robot);
+    log.trajectory = std::move(h.trajectory);
+    log.controller = std::move(h.controller);
+    log.synthetic_note = std::move(h.synthetic_note);
+    log.control_period_s = h.control_period_s;
+    log.seed = h.seed;
+    log.load_present = h.load_present;
+    log.extra_metadata = std::move(h.extra_metadata);
   }
 
   int desired = 0;
@@ -173,24 +211,7 @@ RunLog ReadRunLog(const std::string& path) {
     if (!IsStandardColumn(name)) log.extra_columns.emplace_back(name, take(name.c_str()));
   }
 
-  const double T = log.control_period_s;
-  for (std::size_t i = 1; i < log.t_s.size(); ++i) {
-    const double dt = log.t_s[i] - log.t_s[i - 1];
-    if (dt > 0 && std::abs(dt - T) <= kRunLogPeriodTolerance * T) continue;
-    const int line = t.row_line[i];
-    const std::string step = "t_s " + FormatNumber(log.t_s[i]) + " after " + FormatNumber(log.t_s[i - 1]);
-    if (!(dt > 0)) throw InputError(path, line, 0, "", "t_s not strictly increasing: " + step);
-    {
-      if (dt > 1.5 * T) {
-        throw InputError(path, line, 0, "",
-                         "gap in t_s: " + step + " (" + FormatNumber(dt / T) + " control periods of " +
-                             FormatNumber(T) + " s)");
-      }
-      throw InputError(path, line, 0, "",
-                       "mismatched control period: " + step + ", step " + FormatNumber(dt) +
-                           " s but control_period_s is " + FormatNumber(T));
-    }
-  }
+  CheckRunLogTimes(path, log.t_s, t.row_line, log.control_period_s);
   return log;
 }
 

@@ -17,6 +17,8 @@
 #include <utility>
 #include <vector>
 
+#include "wmrid/datasets/csv.hpp"
+
 namespace wmrid {
 
 struct RunLog {
@@ -51,6 +53,23 @@ inline constexpr std::size_t kRunLogMinRows = 3;
 
 // Throws InputError naming the file and the line (and column or metadata key) of the problem.
 RunLog ReadRunLog(const std::string& path);
+
+// The metadata of a run log (any robot's) read as a CSV table: format (required), control_period_s
+// (required, 1e-5 .. 100 s), seed, load_present, robot, trajectory, controller, synthetic; the rest
+// in extra_metadata. InputError naming the file and the metadata line otherwise.
+struct RunLogHeader {
+  std::string robot, trajectory, controller, synthetic_note;
+  double control_period_s = 0.1;
+  std::uint64_t seed = 0;
+  bool load_present = false;
+  std::vector<std::pair<std::string, std::string>> extra_metadata;
+};
+RunLogHeader ReadRunLogHeader(const CsvTable& table);
+// The sample times of a log read from `path`: strictly increasing in steps of `period_s`
+// (kRunLogPeriodTolerance); otherwise InputError at the row's line (row_line[i], 0 if absent)
+// naming the step, a gap or a mismatched period.
+void CheckRunLogTimes(const std::string& path, const std::vector<double>& t_s, const std::vector<int>& row_line,
+                      double period_s);
 // Throws std::invalid_argument if the columns differ in length, the DAC columns are not both or
 // none, the desired columns are not all four or none, an extra column has a standard column's
 // name, a name twice or a name the CSV reader would not read back, a value is not finite, or metadata would not read back (a clash of an

@@ -1,0 +1,145 @@
+#include "wmrid/control/robot_jobs.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "wmrid/control/reference.hpp"
+#include "wmrid/datasets/error.hpp"
+#include "wmrid/models/robot/simulate.hpp"
+
+namespace wmrid::control {
+namespace {
+
+std::string Show(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+SimulateRobotResult SimulateRobot(const SimulateRobotRequest& q) {
+  const RobotFile& f = q.robot;
+  const auto& d = f.model;
+  const double T = f.control.period_s;
+  const std::size_t motors = d.drives.size();
+  if (q.dac_V.size() != motors) {
+    throw std::invalid_argument("SimulateRobot: one DAC column per motor of " + q.robot_source + " expected");
+  }
+  for (const auto& column : q.dac_V) {
+    if (column.size() != q.t_s.size()) throw std::invalid_argument("SimulateRobot: the command columns differ in length");
+  }
+  for (std::size_t i = 0; i < q.t_s.size(); ++i) {
+    if (std::abs(q.t_s[i] - static_cast<double>(i) * T) > 1e-6 * T * static_cast<double>(i + 1)) {
+      std::ostringstream os;
+      os << "t_s must run 0, " << T << ", " << 2 * T << ", ... at the control period of " << q.robot_source
+         << " (control.period_s = " << T << "); found " << q.t_s[i];
+      throw InputError(q.commands_source, i < q.row_line.size() ? q.row_line[i] : 0, 1, "t_s", os.str());
+    }
+  }
+  if (!(q.settle_s >= 0) || !std::isfinite(q.settle_s)) {
+    throw std::invalid_argument("--settle " + Show(q.settle_s) + ": must be a finite number of seconds >= 0");
+  }
+  if (!std::isfinite(q.initial_swing_rad) || std::abs(q.initial_swing_rad) > 1.5) {
+    throw std::invalid_argument("--initial-swing " + Show(q.initial_swing_rad) + ": must be within +-1.5 rad");
+  }
+  if (q.initial_swing_rad != 0 && !d.load.present) {
+    throw std::invalid_argument("--initial-swing needs a load (" + q.robot_source + " describes none)");
+  }
+  const double samples = static_cast<double>(q.t_s.size()) + std::round(q.settle_s / T);
+  if (!(samples <= kMaxRunSamples)) {
+    std::ostringstream os;
+    os << "--settle " << q.settle_s << ": the run would have " << samples << " samples at the period of " << T
+       << " s, more than the limit of " << kMaxRunSamples;
+    throw std::invalid_argument(os.str());
+  }
+
+  SimulateRobotResult out;
+  out.robot_source = q.robot_source;
+  for (std::size_t m = 0; m < motors; ++m) {
+    const auto& v = q.dac_V[m];
+    std::size_t outside = 0, worst = 0;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (std::abs(v[i]) > f.sensors.dac_range_V) {
+        if (outside++ == 0 || std::abs(v[i]) > std::abs(v[worst])) worst = i;
+      }
+    }
+    if (outside > 0) {
+      std::ostringstream os;
+      os << q.commands_source << ": " << outside << " of " << v.size() << " values of dac_" << d.drive_names[m]
+         << "_V are outside the DAC range of +-" << f.sensors.dac_range_V << " V (the largest, " << v[worst]
+         << " V, at line " << (worst < q.row_line.size() ? q.row_line[worst] : 0)
+         << "): the DAC writes its end code, so those samples are clamped";
+      out.warnings.push_back(os.str());
+    }
+  }
+
+  robot::RobotSimulator sim(robot::Assemble(d), f.sensors, f.control);
+  robot::SimState start;
+  start.swing_rad = q.initial_swing_rad;
+  sim.Reset(start);
+  RobotLog& log = out.log;
+  log = EmptyRobotLog(f);
+  log.trajectory = "open-loop:" + q.commands_source;
+  log.controller = "open-loop";
+  log.synthetic_note = "simulated: " + q.command_line;
+  const auto n = static_cast<std::size_t>(samples);
+  out.peak_current_A.assign(motors, 0.0);
+  std::vector<double> dac(motors, 0.0);
+  std::vector<int> wheel_unit, steer_unit;
+  for (int c = 0; c < static_cast<int>(d.units.size()); ++c) {
+    if (d.units[c].drive >= 0) wheel_unit.push_back(c);
+    if (d.units[c].steer >= 0) steer_unit.push_back(c);
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const robot::SimMeasurement m = sim.Measure();
+    log.t_s.push_back(static_cast<double>(k) * T);
+    for (std::size_t j = 0; j < wheel_unit.size(); ++j) log.wheel_rad[j].second.push_back(m.wheel_rad[wheel_unit[j]]);
+    for (std::size_t j = 0; j < steer_unit.size(); ++j) log.steer_rad[j].second.push_back(m.steer_rad[steer_unit[j]]);
+    if (d.load.present) log.swing_rad.push_back(m.swing_rad);
+    for (std::size_t mo = 0; mo < motors; ++mo) dac[mo] = k < q.t_s.size() ? q.dac_V[mo][k] : 0.0;
+    const robot::SimStepInfo info = sim.Step(dac);
+    for (std::size_t mo = 0; mo < motors; ++mo) {
+      log.dac_V[mo].second.push_back(info.dac_V[mo]);
+      log.current_A[mo].second.push_back(info.current_A[mo]);
+      out.peak_current_A[mo] = std::max(out.peak_current_A[mo], std::abs(info.current_A[mo]));
+    }
+    out.peak_clamped_samples += info.peak_clamped ? 1 : 0;
+    out.over_continuous_samples += info.over_continuous ? 1 : 0;
+  }
+  out.x_m = sim.state().x_m;
+  out.y_m = sim.state().y_m;
+  out.psi_rad = sim.state().psi_rad;
+  return out;
+}
+
+Json ToJson(const SimulateRobotResult& r, const std::string& log_path) {
+  Json peak = Json::object();
+  for (std::size_t m = 0; m < r.peak_current_A.size(); ++m) peak[r.log.current_A[m].first] = r.peak_current_A[m];
+  Json warnings = Json::array();
+  for (const auto& w : r.warnings) warnings.push_back(w);
+  return Json{{"log", log_path},
+              {"robot", r.log.robot},
+              {"samples", r.log.size()},
+              {"final", Json{{"x_m", r.x_m}, {"y_m", r.y_m}, {"psi_rad", r.psi_rad}}},
+              {"peak_current_A", peak},
+              {"peak_clamped_samples", r.peak_clamped_samples},
+              {"over_continuous_samples", r.over_continuous_samples},
+              {"warnings", warnings}};
+}
+
+std::string FormatText(const SimulateRobotResult& r, const std::string& log_path) {
+  std::ostringstream os;
+  os << "simulated " << r.log.size() << " samples (" << static_cast<double>(r.log.size()) * r.log.control_period_s
+     << " s) of " << r.robot_source << " (" << r.log.robot << ")\n  final pose: x " << r.x_m << " m, y " << r.y_m
+     << " m, heading " << r.psi_rad << " rad\n  peak current:";
+  for (std::size_t m = 0; m < r.peak_current_A.size(); ++m) {
+    os << (m ? ", " : " ") << r.log.current_A[m].first << " " << r.peak_current_A[m] << " A";
+  }
+  os << "; samples over the continuous limit: " << r.over_continuous_samples
+     << ", clamped at the peak: " << r.peak_clamped_samples << "\n  log: " << log_path << "\n";
+  return os.str();
+}
+
+}  // namespace wmrid::control
