@@ -18,6 +18,7 @@ wmrid_layer(NAME datasets
     src/mcap.cpp
     src/import_rosbag.cpp
     src/robot_description.cpp
+    src/robot_log.cpp
   DEPS wmrid::models nlohmann_json::nlohmann_json opencv_core)
 # Bags only: private, no public header needs them (Debian libsqlite3-dev, libzstd-dev, liblz4-dev).
 find_path(WMRID_SQLITE3_INCLUDE sqlite3.h REQUIRED)
@@ -28,3 +29,6 @@ find_path(WMRID_LZ4_INCLUDE lz4frame.h REQUIRED)
 find_library(WMRID_LZ4_LIB lz4 REQUIRED)
 target_include_directories(wmrid_datasets PRIVATE ${WMRID_SQLITE3_INCLUDE} ${WMRID_ZSTD_INCLUDE} ${WMRID_LZ4_INCLUDE})
 target_link_libraries(wmrid_datasets PRIVATE ${WMRID_SQLITE3_LIB} ${WMRID_ZSTD_LIB} ${WMRID_LZ4_LIB})
+# The CSV reader's number parser (header-only, Debian libfast-float-dev).
+find_path(WMRID_FAST_FLOAT_INCLUDE fast_float/fast_float.h REQUIRED)
+target_include_directories(wmrid_datasets PRIVATE ${WMRID_FAST_FLOAT_INCLUDE})

@@ -3,6 +3,7 @@
 wmrid_layer(NAME report
   SOURCES
     src/plot.cpp
+    src/png.cpp
     src/html.cpp
     src/calibration_figures.cpp
     src/compare_figures.cpp
@@ -11,4 +12,4 @@ wmrid_layer(NAME report
     src/compare_report.cpp
     src/demo_report.cpp
   DEPS wmrid::calibration wmrid::control wmrid::identification opencv_core
-  PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)
+  PRIVATE_DEPS opencv_imgproc ZLIB::ZLIB)
