@@ -18,5 +18,6 @@ wmrid_layer(NAME identification
     src/pipeline.cpp
     src/json.cpp
     src/text_report.cpp
+    src/base_parameters.cpp
   DEPS wmrid::identification_config wmrid::models wmrid::datasets nlohmann_json::nlohmann_json)
 target_link_libraries(wmrid_identification PRIVATE Ceres::ceres)

@@ -298,6 +298,7 @@ RobotFile ReadRobotDescription(const std::string& path) {
         }
         (std::string(k) == "drive" ? u.drive : u.steer) = it->second;
       }
+      out.own_tire.push_back(w.Has("tire"));
       if (w.Has("tire")) {
         u.tire = ReadTire(w.Sub("tire"));
       } else if (shared_tire) {

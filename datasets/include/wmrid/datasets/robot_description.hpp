@@ -17,6 +17,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "wmrid/models/params.hpp"
 #include "wmrid/models/robot/description.hpp"
@@ -27,6 +28,7 @@ struct RobotFile {
   std::string robot;                             // `robot`
   std::string description;                       // `description` (free text)
   robot::RobotDescription<double> model;         // the physical description
+  std::vector<bool> own_tire;                    // per unit: its own tire section (else the shared one)
   SensorParams sensors;
   DisturbanceParams disturbance;
   ControlParams control;
