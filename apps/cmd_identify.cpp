@@ -12,6 +12,7 @@
 #include "wmrid/datasets/run_log.hpp"
 #include "wmrid/identification/json.hpp"
 #include "wmrid/identification/pipeline.hpp"
+#include "wmrid/identification/robot_config.hpp"
 #include "wmrid/report/identification_plots.hpp"
 
 namespace wmrid::app {
@@ -20,7 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct IdentifyArgs {
-  std::string params, calibration, log_dir, method = "equation-error", config, current, out, report;
+  std::string params, calibration, log_dir, method = "equation-error", config, current, out, report, robot;
   std::vector<std::string> logs, hold_out;
   bool json = false, validate = false;
 };
@@ -176,6 +177,17 @@ IdentifyOutputs IdentifyAndWrite(const IdentifyArgs& a) {
   return o;
 }
 
+// --print-config: the default config derived from --robot, on stdout (YAML, or JSON with --json).
+void PrintDerivedConfig(const IdentifyArgs& a) {
+  if (a.robot.empty()) throw BadArgument("--print-config needs --robot <description.yaml>");
+  const id::RobotIdentifyConfig c = id::DeriveIdentifyConfig(ReadRobotDescription(a.robot), a.robot);
+  if (a.json) {
+    PrintJson(id::IdentifyConfigJson(c));
+  } else {
+    std::fputs(id::FormatIdentifyConfigYaml(c).c_str(), stdout);
+  }
+}
+
 void RunIdentify(const IdentifyArgs& a) {
   const IdentifyOutputs o = IdentifyAndWrite(a);
   if (a.json) {
@@ -221,6 +233,16 @@ void AddIdentifyCommand(CLI::App& app) {
   sub->add_flag("--validate", args->validate,
                 "simulate every run under its logged DAC input and report the fit % (--report implies it)");
   sub->add_flag("--json", args->json, "print the JSON summary on stdout (text goes to stderr)");
+  sub->add_option("--robot", args->robot, "robot description (datasets/robots/*.yaml) for --print-config");
+  // Added last: its callback runs after the options above have their values; CLI::Success ends the
+  // command before the required options are checked.
+  sub->add_flag_callback(
+      "--print-config",
+      [args] {
+        PrintDerivedConfig(*args);
+        throw CLI::Success();
+      },
+      "print the default identification config derived from --robot and exit");
   sub->callback([args] { RunIdentify(*args); });
 }
 

@@ -19,5 +19,6 @@ wmrid_layer(NAME identification
     src/json.cpp
     src/text_report.cpp
     src/base_parameters.cpp
+    src/robot_config.cpp
   DEPS wmrid::identification_config wmrid::models wmrid::datasets nlohmann_json::nlohmann_json)
 target_link_libraries(wmrid_identification PRIVATE Ceres::ceres)

@@ -24,3 +24,8 @@ wmrid_test(test_base_parameters
   SOURCES
     test_base_parameters.cpp
   DEPS wmrid::identification wmrid::datasets)
+wmrid_test(test_robot_config
+  SOURCES
+    test_robot_config.cpp
+  DEPS wmrid::identification wmrid::datasets nlohmann_json::nlohmann_json opencv_core)
+add_dependencies(test_robot_config wmrid)

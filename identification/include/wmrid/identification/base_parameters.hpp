@@ -25,8 +25,9 @@
 // one base parameter per kept column, written as its physical parameters with coefficients. A
 // parameter whose column is zero is not identifiable at all. For CONCIC III with symmetric wheels
 // this gives M11 = m_D + 2 m_w + 2 I2w / r^2 + m_E and M22 = I3D + 2 b^2 (m_w + I2w / r^2) + 2 I1w
-// + I3E, m_E z, I1E + m_E z^2 and I2E - I3E + m_E z^2 (DESIGN.md §3's base set; its last member is
-// the one the shipped config holds at the reference), the pivot damping, C_f and D_f.
+// + I3E, m_E z, I1E + m_E z^2 (DESIGN.md §3's base set, with the load's mass and I3E where M11 and
+// M22 carry them), I2E - I3E + m_E z^2 (M22's sin^2 zeta term and D2, D3; the hand-written set holds
+// I2E and I3E at the reference), the pivot damping, C_f and D_f.
 //
 // Units whose inertial values (type, radius, mass, spin and yaw inertia) are equal in the
 // description share one set of parameters when `tie_equal_units` (named wheels.{a,b}.mass_kg):
