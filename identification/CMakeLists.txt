@@ -20,5 +20,6 @@ wmrid_layer(NAME identification
     src/text_report.cpp
     src/base_parameters.cpp
     src/robot_config.cpp
+    src/robot_equation_error.cpp
   DEPS wmrid::identification_config wmrid::models wmrid::datasets nlohmann_json::nlohmann_json)
 target_link_libraries(wmrid_identification PRIVATE Ceres::ceres)

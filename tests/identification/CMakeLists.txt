@@ -29,3 +29,7 @@ wmrid_test(test_robot_config
     test_robot_config.cpp
   DEPS wmrid::identification wmrid::datasets nlohmann_json::nlohmann_json opencv_core)
 add_dependencies(test_robot_config wmrid)
+wmrid_test(test_robot_equation_error
+  SOURCES
+    test_robot_equation_error.cpp
+  DEPS wmrid::identification wmrid::datasets)

@@ -105,4 +105,66 @@ Eigen::MatrixXd Regressor(const BaseParameterRequest& rq, std::uint64_t seed, in
 // the samples give fewer rows than parameters.
 BaseParameterResult ComputeBaseParameters(const BaseParameterRequest& rq);
 
+// The description whose base parameters take the values beta (r.base.size() of them): the
+// parameters a base parameter absorbs stay at `ref`, its lead takes the rest,
+//   theta_lead(i) = beta_i - sum_{k != lead(i)} base_map(i, k) theta_ref(k),
+// tied units move together, and the load is set through (m_E, m_E z, J1 = I1E + m_E z^2,
+// J2 = I2E + m_E z^2, I3E) so that m_E z^2 follows the first moment. Smooth in beta (Ceres Jets).
+template <typename T>
+robot::RobotDescription<T> DescriptionFromBase(const BaseParameterResult& r, const robot::RobotDescription<double>& ref,
+                                               const T* beta) {
+  using Kind = PhysicalParameter::Kind;
+  const std::size_t np = r.parameters.size();
+  std::vector<T> theta(np);
+  for (std::size_t k = 0; k < np; ++k) theta[k] = T(r.parameters[k].value);
+  for (std::size_t i = 0; i < r.lead.size(); ++i) {
+    T v = beta[i];
+    for (std::size_t k = 0; k < np; ++k) {
+      if (static_cast<int>(k) == r.lead[i]) continue;
+      const double c = r.base_map(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k));
+      if (c != 0) v -= T(c * r.parameters[k].value);
+    }
+    theta[static_cast<std::size_t>(r.lead[i])] = v;
+  }
+  robot::RobotDescription<T> d = ref.template Cast<T>();
+  T mE(ref.load.mass_kg), F(ref.load.mass_kg * ref.load.arm_length_m), I1(ref.load.inertia_kgm2[0]),
+      I2(ref.load.inertia_kgm2[1]), I3(ref.load.inertia_kgm2[2]);
+  T S(ref.load.mass_kg * ref.load.arm_length_m * ref.load.arm_length_m);
+  for (std::size_t k = 0; k < np; ++k) {
+    const PhysicalParameter& p = r.parameters[k];
+    const T& v = theta[k];
+    switch (p.kind) {
+      case Kind::kBodyMass: d.body.mass_kg = v; break;
+      case Kind::kBodyYawInertia: d.body.yaw_inertia_kgm2 = v; break;
+      case Kind::kUnitMass: for (int u : p.units) d.units[static_cast<std::size_t>(u)].mass_kg = v; break;
+      case Kind::kUnitSpinInertia: for (int u : p.units) d.units[static_cast<std::size_t>(u)].spin_inertia_kgm2 = v; break;
+      case Kind::kUnitYawInertia: for (int u : p.units) d.units[static_cast<std::size_t>(u)].yaw_inertia_kgm2 = v; break;
+      case Kind::kLoadMass: mE = v; break;
+      case Kind::kLoadFirstMoment: F = v; break;
+      case Kind::kLoadInertia1: I1 = v; break;
+      case Kind::kLoadInertia2: I2 = v; break;
+      case Kind::kLoadInertia3: I3 = v; break;
+      case Kind::kLoadSecondMoment: S = v; break;
+      case Kind::kLoadDamping: d.load.pivot_damping_Nms = v; break;
+      case Kind::kTireRolling: for (int u : p.units) d.units[static_cast<std::size_t>(u)].tire.rolling_coefficient = v; break;
+      case Kind::kTireSpeed:
+        for (int u : p.units) d.units[static_cast<std::size_t>(u)].tire.speed_coefficient_s_per_m = v;
+        break;
+      case Kind::kLateralCoulomb:
+        for (int u : p.units) d.units[static_cast<std::size_t>(u)].lateral.coulomb_coefficient = v;
+        break;
+      case Kind::kLateralViscous: for (int u : p.units) d.units[static_cast<std::size_t>(u)].lateral.viscous_Ns_per_m = v; break;
+    }
+  }
+  if (ref.load.present) {
+    const T J1 = I1 + S, J2 = I2 + S;
+    d.load.mass_kg = mE;
+    d.load.arm_length_m = F / mE;
+    d.load.inertia_kgm2[0] = J1 - F * F / mE;
+    d.load.inertia_kgm2[1] = J2 - F * F / mE;
+    d.load.inertia_kgm2[2] = I3;
+  }
+  return d;
+}
+
 }  // namespace wmrid::id

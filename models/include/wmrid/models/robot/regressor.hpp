@@ -32,4 +32,22 @@ Vec4<T> RequiredGeneralisedForce(const RobotModel<T>& model, const Configuration
   return need;
 }
 
+// The generalised force of the motors under `in` at (q, u): C' B tau, tau = K_t (I - I0(rate)) +
+// disturbance per motor (the no-load current at each motor's own rate, App. B). The equations of
+// motion are RequiredGeneralisedForce = MotorGeneralisedForce.
+template <typename T>
+Vec4<T> MotorGeneralisedForce(const RobotModel<T>& model, const Configuration<T>& q, const Vec4<T>& u,
+                              const MotorInput<T>& in) {
+  detail::Eval<T> e;
+  detail::Evaluate(model, q, u, e);
+  Eigen::Matrix<T, 4, kMaxMotors> Bm;
+  detail::MotorPartials(model, e, &Bm);
+  MotorVec<T> rate, i0;
+  detail::MotorRates(model, e, &rate, &i0);
+  const MotorVec<T> tau = detail::MotorTorques(model, i0, in);
+  Vec4<T> f = model.C.transpose() * (Bm * tau);
+  for (int j = model.n; j < 4; ++j) f[j] = T(0);
+  return f;
+}
+
 }  // namespace wmrid::robot
