@@ -20,3 +20,16 @@ wmrid_test(test_identify_verdicts
     test_verdicts.cpp
   DEPS wmrid::control wmrid::datasets nlohmann_json::nlohmann_json wmrid::test_cli)
 add_dependencies(test_identify_verdicts wmrid)
+wmrid_test(test_base_parameters
+  SOURCES
+    test_base_parameters.cpp
+  DEPS wmrid::identification wmrid::datasets)
+wmrid_test(test_robot_config
+  SOURCES
+    test_robot_config.cpp
+  DEPS wmrid::identification wmrid::datasets nlohmann_json::nlohmann_json opencv_core)
+add_dependencies(test_robot_config wmrid)
+wmrid_test(test_robot_equation_error
+  SOURCES
+    test_robot_equation_error.cpp
+  DEPS wmrid::identification wmrid::datasets)
