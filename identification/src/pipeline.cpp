@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iomanip>
 #include <set>
+#include <utility>
 #include <sstream>
 
 #include "wmrid/datasets/error.hpp"
@@ -81,13 +82,76 @@ bool SameData(const RunLog& a, const RunLog& b) {
          a.current_right_A == b.current_right_A && a.swing_rad == b.swing_rad;
 }
 
+// A stretch of one run inside another (a trimmed or re-zeroed copy): sample k of `a` matches
+// sample k + shift of `b` when the DAC commands and read-back currents are equal and the angle
+// increments agree to rounding (an encoder re-zeroed shifts the angles, not their increments).
+struct Overlap {
+  std::size_t first_a = 0, first_b = 0, samples = 0;
+};
+
+bool SameSample(const RunLog& a, std::size_t i, const RunLog& b, std::size_t j) {
+  if (a.current_left_A[i] != b.current_left_A[j] || a.current_right_A[i] != b.current_right_A[j]) return false;
+  if (a.has_dac() && b.has_dac() && (a.dac_left_V[i] != b.dac_left_V[j] || a.dac_right_V[i] != b.dac_right_V[j]))
+    return false;
+  auto same_step = [&](const std::vector<double>& x, const std::vector<double>& y) {
+    if (i == 0 || j == 0) return true;
+    const double dx = x[i] - x[i - 1], dy = y[j] - y[j - 1];
+    return std::abs(dx - dy) <= 1e-9 * (1 + std::abs(x[i]) + std::abs(y[j]));
+  };
+  return same_step(a.wheel_left_rad, b.wheel_left_rad) && same_step(a.wheel_right_rad, b.wheel_right_rad) &&
+         (!a.has_swing() || !b.has_swing() || same_step(a.swing_rad, b.swing_rad));
+}
+
+// The overlap of `b` inside `a` (or of `a` inside `b`), found from a window of `b` whose read-back
+// currents vary (read-back noise makes such a window unique to one recording); samples 0 if none.
+Overlap FindOverlap(const RunLog& a, const RunLog& b) {
+  constexpr std::size_t kWindow = 10;
+  Overlap none;
+  if (a.size() < kWindow || b.size() < kWindow) return none;
+  std::size_t anchor = b.size() / 2 - kWindow / 2;
+  auto varies = [&](std::size_t j) {
+    for (std::size_t d = 1; d < kWindow; ++d)
+      if (b.current_left_A[j + d] != b.current_left_A[j] || b.current_right_A[j + d] != b.current_right_A[j]) return true;
+    return false;
+  };
+  while (anchor + kWindow < b.size() && !varies(anchor)) ++anchor;
+  if (anchor + kWindow >= b.size()) return none;
+  for (std::size_t i = 0; i + kWindow <= a.size(); ++i) {
+    bool window = true;
+    for (std::size_t d = 0; d < kWindow && window; ++d) window = SameSample(a, i + d, b, anchor + d);
+    if (!window) continue;
+    const std::size_t back = std::min(i, anchor);
+    const std::size_t fa = i - back, fb = anchor - back;
+    const std::size_t n = std::min(a.size() - fa, b.size() - fb);
+    bool all = true;
+    // The first sample's angle increment reaches outside the overlap: compared from the second.
+    for (std::size_t d = 1; d < n && all; ++d) all = SameSample(a, fa + d, b, fb + d);
+    if (all) return {fa, fb, n};
+  }
+  return none;
+}
+
 void CheckDistinct(const std::vector<const NamedRun*>& all) {
   for (std::size_t i = 0; i < all.size(); ++i)
-    for (std::size_t j = 0; j < i; ++j)
-      if (SameData(all[j]->log, all[i]->log))
-        throw InputError(all[i]->log.path, 0, 0, "",
-                         "the same data as " + all[j]->log.path +
+    for (std::size_t j = 0; j < i; ++j) {
+      const RunLog &a = all[j]->log, &b = all[i]->log;
+      if (SameData(a, b))
+        throw InputError(b.path, 0, 0, "",
+                         "the same data as " + a.path +
                              " (compared by content): each run counts once, as a fitted or as a held-out run");
+      Overlap o = FindOverlap(a, b);
+      if (o.samples == 0) {
+        o = FindOverlap(b, a);
+        std::swap(o.first_a, o.first_b);
+      }
+      if (o.samples > 0)
+        throw InputError(b.path, 0, 0, "",
+                         "samples " + std::to_string(o.first_b + 1) + ".." + std::to_string(o.first_b + o.samples) +
+                             " are the same data as samples " + std::to_string(o.first_a + 1) + ".." +
+                             std::to_string(o.first_a + o.samples) + " of " + a.path +
+                             " (compared by content: commands, currents, angle increments): each run counts once, "
+                             "as a fitted or as a held-out run");
+    }
 }
 
 // A swing column that moves by more than its quantization while no load is declared: the load's
