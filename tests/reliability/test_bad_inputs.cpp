@@ -16,6 +16,7 @@
 #include "cli_util.hpp"
 #include "wmrid/control/trajectory.hpp"
 #include "wmrid/datasets/error.hpp"
+#include "wmrid/datasets/robot_description.hpp"
 #include "wmrid/datasets/run_log.hpp"
 
 namespace wmrid {
@@ -92,6 +93,8 @@ void RunReader(const Case& c) {
       ReadRunLog(c.file);
     } else if (reader == "trajectory_spec") {
       ReadTrajectorySpec(c.file);
+    } else if (reader == "robot_description") {
+      ReadRobotDescription(c.file);
     } else {
       FAIL() << "manifest line " << c.manifest_line << ": unknown reader '" << reader << "'";
     }
@@ -134,7 +137,7 @@ INSTANTIATE_TEST_SUITE_P(Corpus, BadInput, ::testing::ValuesIn(LoadManifest()), 
 TEST(BadInputCorpus, ManifestCoversTheFolder) {
   std::map<std::string, int> listed;
   for (const Case& c : LoadManifest()) ++listed[c.file];
-  EXPECT_GE(listed.size(), 40u);
+  EXPECT_GE(listed.size(), 169u);  // 119 after round one, and the 50 more of issue 15
   for (const auto& [f, n] : listed) EXPECT_EQ(n, 1) << f << " listed more than once";
   for (const auto& e : fs::recursive_directory_iterator(kDir)) {
     if (!e.is_regular_file()) continue;

@@ -1,0 +1,3 @@
+%YAML:1.0
+---
+# Bad-input corpus: a mapping file with nothing in it.

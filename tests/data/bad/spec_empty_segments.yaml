@@ -1,0 +1,5 @@
+%YAML:1.0
+---
+# A straight trajectory without segments.
+type: straight
+segments: []
