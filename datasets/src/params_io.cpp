@@ -19,6 +19,8 @@ enum class Format { kYaml, kJson };
 constexpr const char* kRobot = "robot";
 constexpr const char* kDescription = "description";
 constexpr const char* kLoadPresent = "load.present";
+// Optional in every file (default standard gravity), written only when it is not the default.
+constexpr const char* kSiteGravity = "site.gravity_mps2";
 constexpr const char* kStd = "std";
 
 std::string Lower(std::string s) {
@@ -81,7 +83,7 @@ const Schema& GetSchema() {
       AddPrefixes(k.name, &s.prefixes);
       AddPrefixes(k.name, &s.numeric_prefixes);
     }
-    for (const char* name : {kRobot, kDescription, kLoadPresent}) {
+    for (const char* name : {kRobot, kDescription, kLoadPresent, kSiteGravity}) {
       s.leaves.insert(name);
       AddPrefixes(name, &s.prefixes);
     }
@@ -226,6 +228,18 @@ void Apply(const std::string& path, const Parsed& p, bool complete, RobotConfig&
     c.description = ReadString(path, kDescription, it->second);
   }
   if (const cv::FileNode* n = find(kLoadPresent)) c.physical.load.present = ReadFlag(path, kLoadPresent, *n);
+  if (const auto it = p.leaves.find(kSiteGravity); it != p.leaves.end()) {
+    const Domain& d = kSiteGravityDomain_mps2;
+    const double g = ReadNumber(path, kSiteGravity, it->second, "a number");
+    if (!std::isfinite(g)) throw InputError(path, 0, 0, kSiteGravity, "value " + ShowNumber(g) + " is not finite");
+    if (!d.Contains(g)) {
+      throw InputError(path, 0, 0, kSiteGravity,
+                       "value " + ShowNumber(g) + " outside the range of local gravity on the Earth's surface [" +
+                           ShowNumber(d.lower) + ", " + ShowNumber(d.upper) + "] m/s^2 (standard gravity " +
+                           ShowNumber(kStandardGravity_mps2) + ")");
+    }
+    c.physical.site.gravity_mps2 = g;
+  }
   ForEachNumeric(c, [&](const char* name, double* values, int count, Domain domain) {
     const cv::FileNode* n = find(name);
     if (!n) return;
@@ -404,6 +418,9 @@ std::string FormatParams(const RobotConfig& config, const std::string& ext, cons
   Insert(root, kRobot, QuotedText(config.robot));
   if (only_keys ? wanted(kDescription) : !config.description.empty()) {
     Insert(root, kDescription, QuotedText(config.description));
+  }
+  if (only_keys ? wanted(kSiteGravity) : config.physical.site.gravity_mps2 != kStandardGravity_mps2) {
+    Insert(root, kSiteGravity, ValuesText(&config.physical.site.gravity_mps2, 1, kSiteGravity));
   }
   bool present_done = false;
   const auto present = [&] {

@@ -20,3 +20,7 @@ wmrid_test(test_identify_verdicts
     test_verdicts.cpp
   DEPS wmrid::control wmrid::datasets nlohmann_json::nlohmann_json)
 add_dependencies(test_identify_verdicts wmrid)
+wmrid_test(test_gravity
+  SOURCES
+    test_gravity.cpp
+  DEPS wmrid::identification wmrid::control wmrid::datasets)

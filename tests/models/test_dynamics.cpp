@@ -184,7 +184,7 @@ TEST(Dynamics, MassMatrixSymmetricPositiveDefinite) {
 TEST(WheelLoads, AtRestSumToWeightAndSplitAsTheThesis) {
   RobotParams<double> p = TestRobot();
   p.load.pivot_offset_m = 0;  // load over G: castors share equally
-  const double g = kGravity_mps2;
+  const double g = p.site.gravity_mps2;
   Motion<double> m{0.0, Vec3<double>::Zero()};
   const WheelLoads<double> q = ComputeWheelLoads(p, m, Vec3<double>(Vec3<double>::Zero()));
   const double total = (p.body.mass_kg + 2 * p.wheel.mass_kg + p.load.mass_kg) * g;

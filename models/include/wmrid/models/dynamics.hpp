@@ -9,7 +9,7 @@
 //   D2 = u7 u6 sin(2 zeta) (I3E - I2E - z^2 m_E) - i m_E u1 u6 + z i m_E u7^2 sin(zeta)
 //   D3 = -1/2 u6^2 sin(2 zeta) (I3E - I2E - z^2 m_E) - z m_E u1 u6 cos(zeta)
 //   tau1 = (tau_L + tau_R)/r + castor terms, tau2 = b (tau_R - tau_L)/r + castor terms,
-//   tau3 = -z m_E g sin(zeta) - c_E u7.
+//   tau3 = -z m_E g sin(zeta) - c_E u7, with g the site's gravity p.site.gravity_mps2 (also in the weights).
 // The scanned M22 reads "I3E + 2 I1w": its first term is the body's I3D. M and D were checked by
 // the kinetic energy T = 1/2 u'Mu of every body and by u'D = -1/2 u' (dM/dt) u (energy balance).
 //
@@ -42,8 +42,6 @@
 #include "wmrid/models/scalar.hpp"
 
 namespace wmrid {
-
-inline constexpr double kGravity_mps2 = 9.80665;
 
 template <typename T>
 using Vec3 = Eigen::Matrix<T, 3, 1>;
@@ -183,7 +181,7 @@ T LoadSwingInertia(const RobotParams<T>& p) {
 template <typename T>
 T LoadPendulumFrequency(const RobotParams<T>& p) {
   using std::sqrt;
-  return sqrt(T(kGravity_mps2) * LoadFirstMoment(p) / LoadSwingInertia(p));
+  return sqrt(p.site.gravity_mps2 * LoadFirstMoment(p) / LoadSwingInertia(p));
 }
 
 // M(zeta), Eq. 3.74 (identity third row and column without a load).
@@ -240,7 +238,7 @@ Vec3<T> LoadForces(const RobotParams<T>& p, const Motion<T>& m) {
   using std::sin;
   Vec3<T> f = Vec3<T>::Zero();
   if (!p.load.present) return f;
-  f[2] = -p.load.arm_length_m * p.load.mass_kg * T(kGravity_mps2) * sin(m.swing_rad) -
+  f[2] = -p.load.arm_length_m * p.load.mass_kg * p.site.gravity_mps2 * sin(m.swing_rad) -
          p.load.pivot_damping_Nms * m.u[2];
   return f;
 }
@@ -252,7 +250,7 @@ namespace detail {
 template <typename T>
 WheelLoads<T> LoadsAt(const RobotParams<T>& p, const Motion<T>& m, const Kinematic<T>& k,
                       const Vec3<T>& ud) {
-  const T g(kGravity_mps2);
+  const T& g = p.site.gravity_mps2;
   const T& r = p.geometry.wheel_radius_m;
   const T& b = p.geometry.half_track_m;
   const T& h = p.geometry.centre_height_m;
@@ -495,7 +493,7 @@ T MechanicalEnergy(const RobotParams<T>& p, const Motion<T>& m) {
   if (!p.load.present) M(2, 2) = T(0);
   T E = T(0.5) * m.u.dot(M * m.u);
   if (p.load.present) {
-    E += p.load.mass_kg * T(kGravity_mps2) *
+    E += p.load.mass_kg * p.site.gravity_mps2 *
          (p.load.pivot_height_m - p.load.arm_length_m * cos(m.swing_rad));
   }
   return E;

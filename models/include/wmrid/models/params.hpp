@@ -26,6 +26,12 @@ struct Domain {
   bool Contains(double v) const { return std::isfinite(v) && v >= lower && v <= upper; }
 };
 
+// Standard gravity (CGPM 1901), the default of RobotParams::site.gravity_mps2.
+inline constexpr double kStandardGravity_mps2 = 9.80665;
+// The local gravity of a site on the Earth's surface lies within this range (about 9.78 at the
+// equator to 9.83 at the poles, less with altitude): a value outside it is a units or typing error.
+inline constexpr Domain kSiteGravityDomain_mps2{9.7, 9.9};
+
 template <typename T>
 struct DriveParams {
   T torque_constant_Nm_per_A;                 // K_t, wheel side (gear included)
@@ -76,6 +82,11 @@ struct RobotParams {
   } tire;
   DriveParams<T> left;                        // Set_A / AMP_A on the CONCIC III
   DriveParams<T> right;                       // Set_B / AMP_B
+  struct {
+    // g, the site's local gravity: weight and the load's pendulum. Optional in a parameter file
+    // (default standard gravity); not in ForEachPhysical, so never an identified parameter.
+    T gravity_mps2 = T(kStandardGravity_mps2);
+  } site;
 
   template <typename U>
   RobotParams<U> Cast() const;
@@ -190,6 +201,7 @@ template <typename U>
 RobotParams<U> RobotParams<T>::Cast() const {
   RobotParams<U> out;
   out.load.present = load.present;
+  out.site.gravity_mps2 = U(site.gravity_mps2);
   // Walk both tables in lock step: same order, same counts.
   struct Slot {
     const T* src;
@@ -227,6 +239,10 @@ bool RobotParams<T>::IsValid(std::string* why) const {
   if (ok && Value(right.continuous_current_A) > Value(right.peak_current_A)) {
     ok = false;
     if (why) *why = "drive.right.amplifier.continuous_current_A";
+  }
+  if (ok && !kSiteGravityDomain_mps2.Contains(Value(site.gravity_mps2))) {
+    ok = false;
+    if (why) *why = "site.gravity_mps2";
   }
   return ok;
 }

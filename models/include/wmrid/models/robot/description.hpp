@@ -37,7 +37,7 @@
 
 namespace wmrid::robot {
 
-inline constexpr double kStandardGravity_mps2 = 9.80665;
+using ::wmrid::kStandardGravity_mps2;
 inline constexpr int kMaxUnits = 8;   // wheel units per robot
 inline constexpr int kMaxMotors = 8;  // drive and steer motors per robot
 

@@ -51,7 +51,7 @@ RobotDescription<T> DescriptionFromParams(const RobotParams<T>& p, const std::st
   d.load = p.load;
   d.drive_names = {"left", "right"};
   d.drives = {p.left, p.right};
-  d.gravity_mps2 = T(9.80665);
+  d.gravity_mps2 = p.site.gravity_mps2;
   return d;
 }
 
