@@ -10,6 +10,9 @@
 //       0 SPARSE_SCHUR (the default), 1 SPARSE_NORMAL_CHOLESKY, 2 DENSE_SCHUR, 3 DENSE_QR; counters:
 //       Ceres' total and linear-solver seconds summed over the solves, iterations, final cost
 //       (equal for all four: the same problem).
+//   ./build/bench/wmrid_bench_identification --long-spread ROWS [--pieces K] [--long-period P] [--config C]
+//     a long synthetic log fitted whole (estimate against the truth in its sigma) and in K pieces
+//     (their spread against their reported sigma): LongSpreadMain.
 //   ./build/bench/wmrid_bench_identification --seeds 50 [--method output-error]
 //     (optionally --config C) seed spread: reported sigma against the spread of the estimates, 95 % coverage of the truth;
 //     with output-error also the equation error's and the two methods' agreement within their combined sigma.
@@ -18,6 +21,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -179,6 +183,110 @@ void BM_EquationErrorLong(benchmark::State& state) {
 }
 BENCHMARK(BM_EquationErrorLong)->Arg(360)->Arg(900)->Arg(1800)->Arg(3600)->Unit(benchmark::kMillisecond)->Iterations(1)->MeasureProcessCPUTime()->UseRealTime();
 
+// Long logs (--long-spread ROWS [--pieces K] [--long-period P]): the sums of sines of Long() for
+// ROWS rows at period P (default 0.1 s, the shipped runs' rate) on the truth plant without load,
+// fitted whole and as K consecutive pieces. Per estimated parameter: the whole log's estimate
+// against the truth in its own sigma (a bias that grows with the length shows as a z growing
+// like sqrt(ROWS)), and the pieces' spread against their reported sigma (sigma / spread near 1
+// when the covariance is right).
+wmrid::RunLog SinesLog(const wmrid::RobotConfig& plant, int rows, std::uint64_t seed) {
+  const double T = plant.control.period_s;
+  std::vector<double> vl(static_cast<std::size_t>(rows)), vr(static_cast<std::size_t>(rows));
+  for (int k = 0; k < rows; ++k) {
+    const double t = T * k;
+    const double forward = 4.0 * std::sin(2 * M_PI * t / 23.0) + 1.5 * std::sin(2 * M_PI * t / 5.3);
+    const double turn = 2.5 * std::sin(2 * M_PI * t / 7.7) + 1.0 * std::sin(2 * M_PI * t / 2.9);
+    vl[static_cast<std::size_t>(k)] = forward - turn;
+    vr[static_cast<std::size_t>(k)] = forward + turn;
+  }
+  wmrid::ReplayController ctrl(vl, vr);
+  wmrid::RunOptions o;
+  o.seed = seed;
+  o.samples = rows;
+  o.trajectory = "bench-sines";
+  return wmrid::RunClosedLoop(plant, ctrl, o).log;
+}
+
+wmrid::RunLog Rows(const wmrid::RunLog& log, std::size_t first, std::size_t n) {
+  wmrid::RunLog out = log;
+  for (auto* v : {&out.t_s, &out.wheel_left_rad, &out.wheel_right_rad, &out.dac_left_V, &out.dac_right_V,
+                  &out.current_left_A, &out.current_right_A}) {
+    std::vector<double> part(v->begin() + static_cast<std::ptrdiff_t>(first),
+                             v->begin() + static_cast<std::ptrdiff_t>(first + n));
+    *v = std::move(part);
+  }
+  const double t0 = out.t_s.front();
+  for (double& t : out.t_s) t -= t0;
+  return out;
+}
+
+int LongSpreadMain(int rows, int pieces, double period_s) {
+  using wmrid::id::Estimate;
+  wmrid::RobotConfig plant = wmrid::ReadParams("datasets/concic3/truth.yaml");
+  plant.physical.load.present = false;
+  plant.control.period_s = period_s;
+  wmrid::RobotConfig ref = wmrid::ReadParams("datasets/concic3/nominal.yaml");
+  ref.control.period_s = period_s;
+  if (g_calibration.empty()) {
+    ref.physical.left = plant.physical.left;  // the drive calibration (amplifier, no-load, K_t) as known
+    ref.physical.right = plant.physical.right;
+  } else {
+    wmrid::ApplyParamOverlay(g_calibration, ref);  // as a user has it: from the bench measurements
+  }
+  wmrid::id::IdentifyConfig cfg = g_config.empty() ? wmrid::id::DefaultConfig() : wmrid::id::ReadIdentifyConfig(g_config);
+  // The same +-0.3 s stencil at any rate.
+  cfg.wheel_difference_span = std::max(3, static_cast<int>(std::lround(0.3 / period_s)));
+  const auto t0 = std::chrono::steady_clock::now();
+  const wmrid::RunLog log = SinesLog(plant, rows, 7);
+  const auto t1 = std::chrono::steady_clock::now();
+  std::printf("long log: %d rows at %g s (%.0f s simulated in %.1f s)\n", rows, period_s, rows * period_s,
+              std::chrono::duration<double>(t1 - t0).count());
+  auto fit = [&](const wmrid::RunLog& l) {
+    return wmrid::id::EstimateEquationError(wmrid::id::ConditionRuns({l}, ref, cfg), ref, cfg);
+  };
+  auto estimated = [](const wmrid::id::FitResult& r) {
+    std::map<std::string, Estimate> out;
+    for (const auto* list : {&r.parameters, &r.base})
+      for (const Estimate& e : *list)
+        if (e.estimated) out.emplace(e.name, e);
+    return out;
+  };
+  const auto whole = estimated(fit(log));
+  const auto t2 = std::chrono::steady_clock::now();
+  std::printf("whole log fitted in %.1f s\n", std::chrono::duration<double>(t2 - t1).count());
+  std::map<std::string, wmrid::test::SpreadRow> spread;
+  const std::size_t n = log.size() / static_cast<std::size_t>(std::max(1, pieces));
+  for (int k = 0; k < pieces && pieces > 1; ++k) {
+    try {
+      for (const auto& [name, e] : estimated(fit(Rows(log, static_cast<std::size_t>(k) * n, n)))) {
+        auto& row = spread[name];
+        row.name = name;
+        row.truth = wmrid::test::TruthValue(plant, name);
+        row.values.push_back(e.value);
+        row.stds.push_back(e.std);
+        row.covered += std::abs(e.value - row.truth) <= 1.96 * e.std;
+        ++row.seeds;
+      }
+    } catch (const wmrid::id::NotIdentifiable& e) {
+      std::printf("piece %d: %s\n", k, e.what());
+    }
+  }
+  std::printf("%-34s %11s %11s %9s %8s | %5s %11s %9s %9s %7s %6s\n", "parameter", "truth", "whole", "sigma", "z",
+              "pieces", "mean", "spread", "rms sigma", "ratio", "cover");
+  for (const auto& [name, e] : whole) {
+    const double truth = wmrid::test::TruthValue(plant, name);
+    std::printf("%-34s %11.6g %11.6g %9.3g %+8.2f |", name.c_str(), truth, e.value, e.std, (e.value - truth) / e.std);
+    const auto it = spread.find(name);
+    if (it != spread.end() && it->second.values.size() > 1) {
+      const auto& r = it->second;
+      std::printf(" %5zu %11.6g %9.3g %9.3g %7.2f %5.0f%%", r.values.size(), r.Mean(), r.Spread(), r.RmsStd(), r.Ratio(),
+                  100 * r.Coverage());
+    }
+    std::printf("\n");
+  }
+  return 0;
+}
+
 // Both methods on the seeds of SeedSpread (the output error from each seed's equation-error
 // estimate): per estimated parameter the bias, spread, reported sigma and coverage of each, and how
 // often they agree within their combined sigma.
@@ -276,15 +384,20 @@ int SeedSpreadMain(int seeds) {
 
 int main(int argc, char** argv) {
   std::vector<char*> rest;
-  int seeds = 0;
+  int seeds = 0, long_rows = 0, pieces = 10;
+  double long_period = 0.1;
   for (int i = 0; i < argc; ++i) {
     if (std::strcmp(argv[i], "--seeds") == 0 && i + 1 < argc) seeds = std::atoi(argv[++i]);
     else if (std::strcmp(argv[i], "--calibration") == 0 && i + 1 < argc) g_calibration = argv[++i];
     else if (std::strcmp(argv[i], "--config") == 0 && i + 1 < argc) g_config = argv[++i];
     else if (std::strcmp(argv[i], "--method") == 0 && i + 1 < argc) g_method = argv[++i];
+    else if (std::strcmp(argv[i], "--long-spread") == 0 && i + 1 < argc) long_rows = std::atoi(argv[++i]);
+    else if (std::strcmp(argv[i], "--pieces") == 0 && i + 1 < argc) pieces = std::atoi(argv[++i]);
+    else if (std::strcmp(argv[i], "--long-period") == 0 && i + 1 < argc) long_period = std::atof(argv[++i]);
     else rest.push_back(argv[i]);
   }
   if (seeds > 0) return SeedSpreadMain(seeds);
+  if (long_rows > 0) return LongSpreadMain(long_rows, pieces, long_period);
   int n = static_cast<int>(rest.size());
   benchmark::Initialize(&n, rest.data());
   benchmark::RunSpecifiedBenchmarks();
