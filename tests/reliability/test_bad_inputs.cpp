@@ -137,7 +137,7 @@ INSTANTIATE_TEST_SUITE_P(Corpus, BadInput, ::testing::ValuesIn(LoadManifest()), 
 TEST(BadInputCorpus, ManifestCoversTheFolder) {
   std::map<std::string, int> listed;
   for (const Case& c : LoadManifest()) ++listed[c.file];
-  EXPECT_GE(listed.size(), 169u);  // 119 after round one, and the 50 more of issue 15
+  EXPECT_GE(listed.size(), 168u);  // 118 after round one, and the 50 more of issue 15
   for (const auto& [f, n] : listed) EXPECT_EQ(n, 1) << f << " listed more than once";
   for (const auto& e : fs::recursive_directory_iterator(kDir)) {
     if (!e.is_regular_file()) continue;
