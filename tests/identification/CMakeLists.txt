@@ -33,3 +33,7 @@ wmrid_test(test_robot_equation_error
   SOURCES
     test_robot_equation_error.cpp
   DEPS wmrid::identification wmrid::datasets)
+wmrid_test(test_gravity
+  SOURCES
+    test_gravity.cpp
+  DEPS wmrid::identification wmrid::control wmrid::datasets)
