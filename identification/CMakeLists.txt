@@ -1,5 +1,6 @@
-# identification/ layer: Ceres problems over logged runs (DESIGN.md §1, issue 5). equation_error.cpp
-# and output_error.cpp hold the only autodiff instantiations (one functor each, dynamic size).
+# identification/ layer: Ceres problems over logged runs (DESIGN.md §1). The model's Jet arithmetic
+# is instantiated in translation units of its own (equation_error_rows_*.cpp, output_error_*.cpp),
+# one scalar type each, so that no translation unit compiles it twice.
 # The named-parameter table and the config reader alone (no Ceres, no estimator): what the fuzz
 # targets link, so that WMRID_FUZZ=ON does not compile the autodiff instantiations.
 wmrid_layer(NAME identification_config
@@ -12,7 +13,13 @@ wmrid_layer(NAME identification_config
 wmrid_layer(NAME identification
   SOURCES
     src/common.cpp
+    src/condition_runs.cpp
     src/equation_error.cpp
+    src/equation_error_noise.cpp
+    src/equation_error_problem.cpp
+    src/equation_error_rows_double.cpp
+    src/equation_error_rows_jet.cpp
+    src/swing_instruments.cpp
     src/output_error.cpp
     src/validation.cpp
     src/pipeline.cpp

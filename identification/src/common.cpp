@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <sstream>
 
+#include <ceres/covariance.h>
 #include <ceres/normal_prior.h>
 
 #include "internal.hpp"

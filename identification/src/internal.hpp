@@ -1,26 +1,16 @@
 // Pieces shared by the equation-error and output-error estimators (not installed API).
 #pragma once
 
-#include <ceres/ceres.h>
+#include <ceres/crs_matrix.h>
+#include <ceres/problem.h>
+#include <ceres/solver.h>
+#include <ceres/types.h>
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
 
 #include "wmrid/identification/identify.hpp"
-
-// Inline every call of the function marked (the model's Jet arithmetic into a residual): the
-// equation error's Jacobian 3.5x faster under GCC. Not with AddressSanitizer, where GCC took more
-// than 12 minutes on equation_error.cpp with it.
-#if defined(__SANITIZE_ADDRESS__)
-#define WMRID_FLATTEN
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define WMRID_FLATTEN
-#endif
-#endif
-#ifndef WMRID_FLATTEN
-#define WMRID_FLATTEN [[gnu::flatten]]
-#endif
 
 namespace wmrid::id::detail {
 

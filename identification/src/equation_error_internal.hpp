@@ -1,0 +1,115 @@
+// Pieces of the equation-error estimator shared by its translation units (not installed API).
+//
+// The residual rows are a template on the scalar type, defined in equation_error_rows.hpp and
+// instantiated in two translation units of their own: for double (equation_error_rows_double.cpp)
+// and for the Jet of the residual blocks (equation_error_rows_jet.cpp). Everything else sees the
+// declarations below only, so no other translation unit compiles the model's Jet arithmetic.
+#pragma once
+
+#include <ceres/jet.h>
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+#include "internal.hpp"
+#include "wmrid/identification/identify.hpp"
+
+namespace wmrid::id::ee {
+
+// Jet width of the residual blocks: the 8 estimated parameters of the default config in one pass,
+// a run's swing offset in a second (bench EquationErrorShipped: faster than one 9-wide pass).
+constexpr int kJetWidth = 8;
+using Jet = ceres::Jet<double, kJetWidth>;
+
+// Raw residuals of the rows k in [lo, hi) of `run` (see identify.hpp) at the estimated
+// parameters x: e[c][k - lo], c = left, right, swing; the swing angle is the logged one less the
+// run's swing offset [rad]. Rows outside the masks are left at zero.
+template <typename T>
+void RawRows(const ParamTable& table, const T* x, const T& swing_offset, const ConditionedRun& run, int lo, int hi,
+             std::vector<T> e[3]);
+extern template void RawRows<double>(const ParamTable&, const double*, const double&, const ConditionedRun&, int, int,
+                                     std::vector<double>[3]);
+extern template void RawRows<Jet>(const ParamTable&, const Jet*, const Jet&, const ConditionedRun&, int, int,
+                                  std::vector<Jet>[3]);
+
+// Whitened innovation at row k from raw residuals e (indexed from lo) and the AR model; ok(j)
+// tells whether row j is used. Near a gap the lower-order predictors take over.
+template <typename T, typename Ok>
+T Whiten(const std::vector<T>& e, int lo, int k, const ChannelNoise& nz, Ok ok) {
+  int h = 0;
+  while (h < nz.order() && k - h - 1 >= lo && ok(k - h - 1)) ++h;
+  T w = e[static_cast<std::size_t>(k - lo)];
+  for (int i = 1; i <= h; ++i) w -= T(nz.phi[static_cast<std::size_t>(h)][static_cast<std::size_t>(i - 1)]) *
+                                    e[static_cast<std::size_t>(k - i - lo)];
+  return w / T(nz.sigma[static_cast<std::size_t>(h)]);
+}
+
+// One residual block: the whitened residuals of rows [a, b) of one run, all channels, at the
+// estimated parameters x and the run's swing offset [rad]: with_offset, the second parameter
+// block; else 0. `history` rows before a feed the AR whitening.
+struct ChunkResidual {
+  const ParamTable* table;
+  const ConditionedRun* run;
+  const RunNoise* noise;
+  int a, b, history;
+  bool with_offset;
+
+  template <typename T>
+  bool operator()(T const* const* x, T* residuals) const;
+
+  static ceres::CostFunction* Create(const ParamTable* table, const ConditionedRun* run, const RunNoise* noise,
+                                     int a, int b, bool with_offset);
+};
+extern template bool ChunkResidual::operator()<double>(double const* const*, double*) const;
+extern template bool ChunkResidual::operator()<Jet>(Jet const* const*, Jet*) const;
+
+// The equation-error problem over all runs: one residual block per chunk of rows, bounds and
+// priors.
+struct Built {
+  std::unique_ptr<ceres::Problem> problem;
+  std::vector<ceres::ResidualBlockId> data_blocks;
+  std::vector<detail::BlockLayout> layout;  // one per data block
+  int residuals = 0;
+  // The parameter blocks in the order of the Jacobian's columns: x, then the swing offsets of the
+  // runs that have one (offset_column: its column, or -1).
+  std::vector<double*> parameters;
+  std::vector<int> offset_column;
+  // Columns of the Jacobian: the estimated parameters and the swing offsets.
+  int columns(int num_estimated) const { return num_estimated + static_cast<int>(parameters.size()) - 1; }
+};
+// offsets: one per run (held at 0 for runs without HasOffset). x and offsets must outlive it.
+Built BuildProblem(const ParamTable& table, const std::vector<ConditionedRun>& runs,
+                   const std::vector<RunNoise>& noise, const IdentifyConfig& config, double* x,
+                   std::vector<double>* offsets);
+
+// The runs whose swing offset is estimated (config.swing_offset): those with a logged swing.
+inline bool HasOffset(const ConditionedRun& run, const IdentifyConfig& config) { return config.swing_offset && run.swing; }
+
+// A swing offset starts at the mean logged angle (the pendulum swings about its rest) and stays
+// within kSwingOffsetRange of it: where the data cannot tell the offset (a first moment near zero
+// takes the angle out of the equation) it would wander off to a pendulum upside down.
+constexpr double kSwingOffsetRange = 0.2;  // rad
+double SwingOffsetStart(const ConditionedRun& run);
+
+// Swing rate and acceleration at row j of the angles z sampled every T seconds (see
+// condition_runs.cpp); SwingDifferences for every row.
+void SwingDifferenceAt(const std::vector<double>& z, double T, std::size_t j, double* u7, double* a7);
+void SwingDifferences(const std::vector<double>& z, double T, std::vector<double>* u7, std::vector<double>* a7);
+
+// The swing the model predicts for a run, free of the swing encoder's quantization (the swing
+// rows' instruments; swing_instruments.cpp), as logged: offset added back.
+std::vector<double> SimulatedSwing(const ConditionedRun& run, const RobotParams<double>& p, double offset);
+
+// The swing rows' part of the sandwich's meat from the swing encoder's quantization, over Z's
+// columns, at parameters x and the runs' offsets (swing_instruments.cpp).
+Eigen::MatrixXd SwingQuantizationMeat(const ParamTable& table, const std::vector<double>& x,
+                                      const std::vector<double>& offsets, const std::vector<ConditionedRun>& runs,
+                                      const std::vector<RunNoise>& noise,
+                                      const std::vector<detail::BlockLayout>& layout, const ceres::CRSMatrix& Z);
+
+// The whole series of raw residuals (NaN where unused) whitened by its AR model.
+std::vector<double> WhitenAll(const std::vector<double>& raw, const ChannelNoise& nz);
+
+}  // namespace wmrid::id::ee
