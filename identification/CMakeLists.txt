@@ -21,6 +21,10 @@ wmrid_layer(NAME identification
     src/equation_error_rows_jet.cpp
     src/swing_instruments.cpp
     src/output_error.cpp
+    src/output_error_noise.cpp
+    src/output_error_segment_double.cpp
+    src/output_error_segment_jet.cpp
+    src/shooting_segments.cpp
     src/validation.cpp
     src/pipeline.cpp
     src/json.cpp

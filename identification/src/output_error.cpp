@@ -1,10 +1,11 @@
 // Output-error estimation with multiple shooting (see output_error.hpp for the method).
 #include "wmrid/identification/output_error.hpp"
 
-#include <ceres/ceres.h>
+#include <ceres/cost_function.h>
+#include <ceres/manifold.h>
+#include <ceres/problem.h>
+#include <ceres/solver.h>
 
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -14,100 +15,25 @@
 #include <sstream>
 #include <thread>
 
-#include "internal.hpp"
-#include "wmrid/models/actuator.hpp"
-#include "wmrid/models/integrators.hpp"
-#include "wmrid/models/kinematics.hpp"
-#include "wmrid/models/sensors.hpp"
+#include "output_error_internal.hpp"
 
 namespace wmrid::id {
 namespace {
 
-constexpr int kMinPeriods = 3;
-constexpr int kStateSize = 6;
-// Derivative columns carried per simulation pass: the default table (7 parameters) and the
-// segment's initial state fit in one pass.
-constexpr int kJetColumns = 16;
-
-bool ProcessNoise(const OutputErrorConfig& c) { return c.noise == "process"; }
-
-// A held segment integrates the swing alone (SwingAcceleration, cheap) and, over a long
-// swing release, resolves the pendulum frequency to 1e-5: with 2 RK4 steps per 0.1 s its phase
-// error alone moved the frequency by +0.003 % (2.7 sigma) on the shipped runs, so it takes 4x.
-constexpr int kHeldSubstepFactor = 4;
-
-// The unweighted residuals of one segment (see output_error.hpp): measured rows, then the defects.
-struct SegmentModel {
-  const ParamTable* table;
-  const ShootingRun* run;
-  const ShootingSegment* seg;
-  int substeps;
-
-  int MeasuredRows() const { return seg->has_next ? seg->periods : seg->periods + 1; }
-  int Channels() const { return seg->held ? 1 : (run->swing ? 3 : 2); }
-  int NumMeasured() const { return MeasuredRows() * Channels(); }
-  int NumResiduals() const { return NumMeasured() + (seg->has_next ? kStateSize : 0); }
-
-  template <typename T>
-  void Measure(const VehicleState<T>& s, int row, T* out) const {
-    const auto k = static_cast<std::size_t>(row);
-    int c = 0;
-    if (!seg->held) {
-      out[c++] = s[kThetaLeft] - T(run->wl[k]);
-      out[c++] = s[kThetaRight] - T(run->wr[k]);
-    }
-    if (run->swing) out[c] = s[kSwing] - T(run->zeta[k]);
-  }
-
-  // x: the estimated parameters, s0: the segment's initial state, s1: the next segment's (may be
-  // null without a successor; held constant here, its Jacobian is analytic).
-  template <typename T>
-  void Raw(const T* x, const T* s0, const double* s1, T* out) const {
-    const RobotParams<T> p = table->Make<T>(x, run->load);
-    VehicleState<T> s;
-    for (int i = 0; i < kStateSize; ++i) s[i] = s0[i];
-    const int nch = Channels();
-    const int rows = MeasuredRows();
-    for (int i = 0; i <= seg->periods; ++i) {
-      const int row = seg->first_row + i;
-      if (i < rows) Measure(s, row, out + i * nch);
-      if (i == seg->periods) break;
-      const auto k = static_cast<std::size_t>(row);
-      const DriveInput<T> in{T(run->cur_l[k]), T(run->cur_r[k])};
-      s = IntegrateHeld(p, s, in, run->period_s, substeps, seg->held);
-    }
-    if (!seg->has_next) return;
-    T* c = out + rows * nch;
-    const T& r = p.geometry.wheel_radius_m;
-    const T& b = p.geometry.half_track_m;
-    c[0] = s[kThetaLeft] - T(s1[kThetaLeft]);
-    c[1] = s[kThetaRight] - T(s1[kThetaRight]);
-    c[2] = s[kSwing] - T(s1[kSwing]);
-    const T du1 = s[kU1] - T(s1[kU1]), du6 = s[kU6] - T(s1[kU6]);
-    c[3] = (du1 - b * du6) / r;
-    c[4] = (du1 + b * du6) / r;
-    c[5] = s[kU7] - T(s1[kU7]);
-  }
-
-  // d(raw)/d(s1): -1 on the angle and swing-rate defects, the wheel-rate map on (u1, u6).
-  Eigen::MatrixXd NextStateJacobian(const double* x) const {
-    const RobotParams<double> p = table->Make<double>(x, run->load);
-    const double r = p.geometry.wheel_radius_m, b = p.geometry.half_track_m;
-    Eigen::MatrixXd D = Eigen::MatrixXd::Zero(NumResiduals(), kStateSize);
-    const int m = NumMeasured();
-    D(m + 0, kThetaLeft) = D(m + 1, kThetaRight) = D(m + 2, kSwing) = D(m + 5, kU7) = -1;
-    D(m + 3, kU1) = D(m + 4, kU1) = -1 / r;
-    D(m + 3, kU6) = b / r;
-    D(m + 4, kU6) = -b / r;
-    return D;
-  }
-};
-
-SegmentModel MakeModel(const ParamTable& table, const ShootingRun& run, const ShootingSegment& seg,
-                       const OutputErrorConfig& c) {
-  const int substeps = std::max(1, c.substeps) * (seg.held ? kHeldSubstepFactor : 1);
-  return SegmentModel{&table, &run, &seg, substeps};
-}
+using oe::Covariance;
+using oe::kHeldSubstepFactor;
+using oe::kJetColumns;
+using oe::kMinPeriods;
+using oe::kStateSize;
+using oe::MakeModel;
+using oe::ParallelFor;
+using oe::ProcessNoise;
+using oe::SegmentModel;
+using oe::SegmentNoise;
+using oe::Whitening;
+using oe::ConstantComponents;
+using oe::MakeSegmentNoise;
+using oe::EstimateDisturbanceStd;
 
 // One segment's weighted residuals W * raw, W the lower-triangular inverse Cholesky factor of the
 // segment's residual covariance. Jacobians by forward-mode Jets of kJetColumns columns per pass
@@ -176,274 +102,7 @@ class SegmentCost final : public ceres::CostFunction {
   std::atomic<long>* non_finite_ = nullptr;
 };
 
-std::vector<int> ConstantComponents(const ShootingRun& run, const ShootingSegment& seg) {
-  if (seg.held) return {kThetaLeft, kThetaRight, kU1, kU6};
-  if (!run.load) return {kSwing, kU7};
-  return {};
-}
-
-// Sensitivity G of the raw residuals to the floor torques (dL, dR) of each period of the segment,
-// by the model's linearisation along the simulated segment (columns 2k, 2k + 1: period k).
-Eigen::MatrixXd DisturbanceSensitivity(const SegmentModel& model, const RobotParams<double>& p, const double* s0) {
-  const ShootingSegment& seg = *model.seg;
-  const ShootingRun& run = *model.run;
-  const int P = seg.periods, m = model.NumResiduals(), nch = model.Channels();
-  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(m, 2 * P);
-  if (seg.held) return G;  // at rest the wheels stick: the floor torque moves nothing
-  using Jet = ceres::Jet<double, kStateSize + 2>;
-  const RobotParams<Jet> pj = p.Cast<Jet>();
-  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(kStateSize, 2 * P);  // d x_i / d (d_0 .. d_{P-1})
-  VehicleState<double> x;
-  for (int i = 0; i < kStateSize; ++i) x[i] = s0[i];
-  auto measured = [&](int i) {
-    int c = 0;
-    G.row(i * nch + c++) = S.row(kThetaLeft);
-    G.row(i * nch + c++) = S.row(kThetaRight);
-    if (run.swing) G.row(i * nch + c) = S.row(kSwing);
-  };
-  const int rows = model.MeasuredRows();
-  for (int i = 0; i < P; ++i) {
-    if (i < rows) measured(i);
-    const auto k = static_cast<std::size_t>(seg.first_row + i);
-    VehicleState<Jet> xj;
-    for (int c = 0; c < kStateSize; ++c) xj[c] = Jet(x[c], c);
-    const DriveInput<Jet> in{Jet(run.cur_l[k]), Jet(run.cur_r[k]), Jet(0.0, kStateSize), Jet(0.0, kStateSize + 1)};
-    const VehicleState<Jet> y = IntegrateHeld(pj, xj, in, run.period_s, model.substeps, false);
-    Eigen::Matrix<double, kStateSize, kStateSize> A;
-    Eigen::Matrix<double, kStateSize, 2> B;
-    for (int r = 0; r < kStateSize; ++r) {
-      x[r] = y[r].a;
-      A.row(r) = y[r].v.head<kStateSize>().transpose();
-      B.row(r) = y[r].v.tail<2>().transpose();
-    }
-    S = A * S;
-    S.middleCols(2 * i, 2) += B;
-  }
-  if (rows > P) measured(P);
-  if (seg.has_next) {
-    const int d = model.NumMeasured();
-    const double r = p.geometry.wheel_radius_m, b = p.geometry.half_track_m;
-    G.row(d + 0) = S.row(kThetaLeft);
-    G.row(d + 1) = S.row(kThetaRight);
-    G.row(d + 2) = S.row(kSwing);
-    G.row(d + 3) = (S.row(kU1) - b * S.row(kU6)) / r;
-    G.row(d + 4) = (S.row(kU1) + b * S.row(kU6)) / r;
-    G.row(d + 5) = S.row(kU7);
-  }
-  return G;
-}
-
-// The parts of a segment's residual covariance C = D + sigma_d^2 G Q0 G': D diagonal (encoder
-// quantization on the measured rows, the continuity floors on the defects), Q0 the unit-variance
-// Gauss-Markov correlation of the per-period floor torques, phi^|k - l| within a wheel.
-struct SegmentNoise {
-  Eigen::VectorXd d;   // diagonal of D
-  Eigen::MatrixXd gq;  // G Q0^(1/2) (m x 2P): the disturbance's share is sigma_d^2 gq gq'
-};
-
-SegmentNoise MakeSegmentNoise(const SegmentModel& model, const RobotParams<double>& p, const double* s0,
-                              const OutputErrorConfig& config, double phi) {
-  SegmentNoise out;
-  const int m = model.NumResiduals(), nch = model.Channels(), meas = model.NumMeasured();
-  out.d.resize(m);
-  for (int i = 0; i < meas; ++i) {
-    const bool swing = model.seg->held || i % nch == 2;
-    out.d[i] = std::pow(swing ? model.run->sigma_swing_rad : model.run->sigma_wheel_rad, 2);
-  }
-  for (int i = meas; i < m; ++i)
-    out.d[i] = std::pow(i - meas < 3 ? config.continuity_angle_std_rad : config.continuity_rate_std_radps, 2);
-  const int P = model.seg->periods;
-  if (!ProcessNoise(config) || model.seg->held) {
-    out.gq = Eigen::MatrixXd::Zero(m, 0);
-    return out;
-  }
-  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(2 * P, 2 * P);
-  for (int k = 0; k < P; ++k)
-    for (int l = 0; l < P; ++l)
-      for (int w = 0; w < 2; ++w) Q(2 * k + w, 2 * l + w) = std::pow(phi, std::abs(k - l));
-  const Eigen::MatrixXd L = Q.llt().matrixL();
-  out.gq = DisturbanceSensitivity(model, p, s0) * L;
-  return out;
-}
-
-Eigen::MatrixXd Covariance(const SegmentNoise& n, double sigma_d) {
-  Eigen::MatrixXd C = (sigma_d * sigma_d) * (n.gq * n.gq.transpose());
-  C.diagonal() += n.d;
-  return C;
-}
-
-Eigen::MatrixXd Whitening(const Eigen::MatrixXd& C) {
-  const Eigen::LLT<Eigen::MatrixXd> llt(C);
-  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(C.rows(), C.cols());
-  return llt.matrixL().solve(I);
-}
-
-// sigma_d from the raw residuals at a solution: the value at which the weighted sum of squares of
-// the segments the disturbance reaches (moving ones), sum_j r_j' C_j(sigma_d)^-1 r_j, equals their
-// degrees of freedom, residuals minus free state components (a moment estimator that allows for
-// the fitted states; the shared parameters are few against thousands of residuals). With
-// D^-1/2 G Q0 G' D^-1/2 = V diag(lambda) V' and z = V' D^-1/2 r,
-// r' C^-1 r = sum_k z_k^2 / (1 + sigma_d^2 lambda_k), decreasing in sigma_d.
-double EstimateDisturbanceStd(const std::vector<SegmentNoise>& noise, const std::vector<Eigen::VectorXd>& raw,
-                              const std::vector<int>& dof_per_segment) {
-  std::vector<Eigen::VectorXd> z2(noise.size()), lambda(noise.size());
-  double dof = 0;
-  for (std::size_t j = 0; j < noise.size(); ++j) {
-    if (noise[j].gq.cols() == 0) continue;
-    dof += dof_per_segment[j];
-    const Eigen::VectorXd inv_sqrt = noise[j].d.cwiseSqrt().cwiseInverse();
-    const Eigen::MatrixXd A = inv_sqrt.asDiagonal() * noise[j].gq;
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A * A.transpose());
-    lambda[j] = es.eigenvalues().cwiseMax(0.0);
-    z2[j] = (es.eigenvectors().transpose() * inv_sqrt.cwiseProduct(raw[j])).array().square();
-  }
-  auto chi2 = [&](double var) {
-    double s = 0;
-    for (std::size_t j = 0; j < noise.size(); ++j)
-      if (lambda[j].size() > 0) s += (z2[j].array() / (1.0 + var * lambda[j].array())).sum();
-    return s;
-  };
-  if (dof <= 0 || chi2(0.0) <= dof) return 0.0;
-  double lo = -30, hi = 5;  // log10 of sigma_d^2 [N^2 m^2]
-  if (chi2(std::pow(10.0, hi)) > dof) return std::pow(10.0, hi / 2);
-  for (int it = 0; it < 100; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (chi2(std::pow(10.0, mid)) > dof ? lo : hi) = mid;
-  }
-  return std::pow(10.0, 0.25 * (lo + hi));
-}
-
-// fn(j) for j in [0, count) on up to `threads` threads (each j touches only its own outputs).
-template <typename Fn>
-void ParallelFor(std::size_t count, int threads, const Fn& fn) {
-  const std::size_t workers = std::min<std::size_t>(static_cast<std::size_t>(std::max(1, threads)), count);
-  if (workers <= 1) {
-    for (std::size_t j = 0; j < count; ++j) fn(j);
-    return;
-  }
-  std::vector<std::thread> pool;
-  for (std::size_t w = 0; w < workers; ++w)
-    pool.emplace_back([&, w] {
-      for (std::size_t j = w; j < count; j += workers) fn(j);
-    });
-  for (auto& t : pool) t.join();
-}
-
 }  // namespace
-
-ShootingRun MakeShootingRun(const RunLog& log, const RobotConfig& ref, const IdentifyConfig& config,
-                            double swing_offset_rad) {
-  const RobotParams<double>& p = ref.physical;
-  ShootingRun s;
-  s.load = log.load_present;
-  s.swing = log.load_present && log.has_swing();
-  s.period_s = ref.control.period_s;
-  const std::size_t n = log.size();
-  s.cur_l.resize(n);
-  s.cur_r.resize(n);
-  s.wl.resize(n);
-  s.wr.resize(n);
-  s.zeta.assign(n, 0.0);
-  if (config.current == CurrentSource::kDac) RequireDac(log, "the output error with current: dac (current: readback uses the logged currents)");
-  const double qw = 1.0 / CountsPerRad(ref.sensors.wheel_encoder_lines, p.left.gear_ratio);
-  const double qs = 1.0 / CountsPerRad(ref.sensors.swing_encoder_lines, ref.sensors.swing_gear_ratio);
-  s.sigma_wheel_rad = qw / std::sqrt(12.0);
-  s.sigma_swing_rad = qs / std::sqrt(12.0);
-  for (std::size_t k = 0; k < n; ++k) {
-    if (config.current == CurrentSource::kDac) {
-      s.cur_l[k] = AmplifierCurrent(p.left, log.dac_left_V[k]);
-      s.cur_r[k] = AmplifierCurrent(p.right, log.dac_right_V[k]);
-    } else {
-      s.cur_l[k] = log.current_left_A[k];
-      s.cur_r[k] = log.current_right_A[k];
-    }
-    s.wl[k] = log.wheel_left_rad[k] + qw / 2;
-    s.wr[k] = log.wheel_right_rad[k] + qw / 2;
-    if (s.swing) s.zeta[k] = std::isfinite(swing_offset_rad) ? log.swing_rad[k] - swing_offset_rad : log.swing_rad[k] + qs / 2;
-  }
-  return s;
-}
-
-std::vector<ShootingSegment> MakeSegments(const std::vector<RunLog>& logs, const RobotConfig& ref,
-                                          const IdentifyConfig& config) {
-  std::vector<ShootingSegment> out;
-  const double T = ref.control.period_s;
-  const double r = ref.physical.geometry.wheel_radius_m;
-  const double vmin = config.min_contact_speed_mps;
-  const int K = std::max(kMinPeriods, config.output_error.segment_samples);
-  for (std::size_t li = 0; li < logs.size(); ++li) {
-    const RunLog& log = logs[li];
-    const int n = static_cast<int>(log.size());
-    const bool swing = log.load_present && log.has_swing();
-    // Kind of each period k (rows k -> k + 1): 1 moving, 2 at rest (held, with a swing), 0 neither.
-    // Both need their neighbours of the same kind (the plant sticks or breaks away at period
-    // starts, and a period next to a stop may end in the stiff region near rest).
-    const std::size_t np0 = static_cast<std::size_t>(std::max(n - 1, 0));
-    std::vector<int> fast(np0, 0), rest(np0, 0), kind(np0, 0);
-    for (std::size_t u = 0; u < np0; ++u) {
-      const double dl = log.wheel_left_rad[u + 1] - log.wheel_left_rad[u];
-      const double dr = log.wheel_right_rad[u + 1] - log.wheel_right_rad[u];
-      fast[u] = std::abs(dl) * r / T >= vmin && std::abs(dr) * r / T >= vmin;
-      rest[u] = swing && dl == 0 && dr == 0;
-    }
-    for (std::size_t u = 0; u < np0; ++u) {
-      const bool first = u == 0, last = u + 1 == np0;
-      if (!first && !last && fast[u - 1] && fast[u] && fast[u + 1]) kind[u] = 1;
-      if (rest[u] && (first || rest[u - 1]) && (last || rest[u + 1])) kind[u] = 2;
-    }
-    int k = 0;
-    const int np = static_cast<int>(kind.size());
-    while (k < np) {
-      const int c = kind[static_cast<std::size_t>(k)];
-      if (c != 1 && c != 2) {
-        ++k;
-        continue;
-      }
-      int e = k;
-      while (e < np && kind[static_cast<std::size_t>(e)] == c) ++e;
-      // Stretch [k, e) of kind c: segments of K periods, a short tail joins the last one.
-      std::vector<ShootingSegment> stretch;
-      for (int a = k; a < e; a += K) {
-        int len = std::min(K, e - a);
-        if (len < kMinPeriods) {
-          if (!stretch.empty()) stretch.back().periods += len;
-          break;
-        }
-        stretch.push_back(ShootingSegment{static_cast<int>(li), a, len, c == 2, false});
-      }
-      for (std::size_t j = 0; j + 1 < stretch.size(); ++j) stretch[j].has_next = true;
-      out.insert(out.end(), stretch.begin(), stretch.end());
-      k = e;
-    }
-  }
-  return out;
-}
-
-Eigen::Matrix<double, 6, 1> InitialSegmentState(const ShootingRun& run, const ShootingSegment& seg,
-                                                const RobotParams<double>& p) {
-  const int n = static_cast<int>(run.wl.size());
-  const int a = seg.first_row;
-  const int lo = std::max(a - 1, 0), hi = std::min(a + 1, n - 1);
-  const double dt = (hi - lo) * run.period_s;
-  const auto ua = static_cast<std::size_t>(a), ul = static_cast<std::size_t>(lo), uh = static_cast<std::size_t>(hi);
-  Eigen::Matrix<double, 6, 1> s = Eigen::Matrix<double, 6, 1>::Zero();
-  s[kThetaLeft] = run.wl[ua];
-  s[kThetaRight] = run.wr[ua];
-  if (run.swing) {
-    s[kSwing] = run.zeta[ua];
-    s[kU7] = (run.zeta[uh] - run.zeta[ul]) / dt;
-  }
-  if (!seg.held) BodyFromWheelRates(p, (run.wl[uh] - run.wl[ul]) / dt, (run.wr[uh] - run.wr[ul]) / dt, &s[kU1], &s[kU6]);
-  return s;
-}
-
-Eigen::MatrixXd SegmentResidualCovariance(const ParamTable& table, const double* x, const ShootingRun& run,
-                                          const ShootingSegment& seg, const double* s0, const OutputErrorConfig& config,
-                                          double disturbance_std_Nm, double correlation_time_s) {
-  const SegmentModel model = MakeModel(table, run, seg, config);
-  const double phi = std::exp(-run.period_s / correlation_time_s);
-  return Covariance(MakeSegmentNoise(model, table.Make<double>(x, run.load), s0, config, phi), disturbance_std_Nm);
-}
 
 ceres::CostFunction* MakeOutputErrorCost(const ParamTable* table, const ShootingRun* run, const ShootingSegment* seg,
                                          const OutputErrorConfig* config, const Eigen::MatrixXd* whitening) {
