@@ -13,6 +13,10 @@ wmrid_layer(NAME identification_config
 wmrid_layer(NAME identification
   SOURCES
     src/common.cpp
+    src/estimates.cpp
+    src/identifiability.cpp
+    src/information.cpp
+    src/instrumental_variables.cpp
     src/condition_runs.cpp
     src/equation_error.cpp
     src/equation_error_noise.cpp

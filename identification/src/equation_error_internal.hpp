@@ -11,6 +11,8 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "internal.hpp"
@@ -111,5 +113,68 @@ Eigen::MatrixXd SwingQuantizationMeat(const ParamTable& table, const std::vector
 
 // The whole series of raw residuals (NaN where unused) whitened by its AR model.
 std::vector<double> WhitenAll(const std::vector<double>& raw, const ChannelNoise& nz);
+
+// The equation-error estimate as it goes through the stages of EstimateEquationError
+// (equation_error.cpp, instrumental_variables.cpp). The problem's parameter blocks point into x
+// and offsets: a FitState is not moved while it holds a problem.
+struct FitState {
+  explicit FitState(ParamTable t) : table(std::move(t)) {}
+  ParamTable table;                     // what is estimated (parameters found unidentifiable are fixed)
+  std::vector<double> x;                // the estimated parameters, in table order
+  std::vector<double> offsets;          // per run: its swing offset [rad] (0 where none is estimated)
+  std::vector<RunNoise> noise;          // per run: the residuals' noise model
+  std::vector<std::string> dropped;     // fixed as not identifiable, in that order
+  std::vector<std::string> directions;  // why, one line each
+  std::vector<std::string> warnings;
+  Eigen::VectorXd singular_values;      // of the column-scaled Jacobian, last least-squares solve
+  int iterations = 0;                   // solver iterations over all solves
+  ceres::Solver::Summary summary;       // the last least-squares solve
+  Built problem;                        // over the logged runs
+  detail::Information info_full, info;  // at the least-squares estimate: all columns; x alone
+  ceres::CRSMatrix jacobian;            // of `problem` at x_at_jacobian and offsets_at_jacobian
+  std::vector<double> x_at_jacobian, offsets_at_jacobian;
+  Eigen::MatrixXd cov_full, cov;        // covariance of all columns; of x
+  std::string estimator, bound_note;
+};
+
+// Stages of EstimateEquationError, in order (equation_error.cpp unless noted).
+// The parameter table, the analytic noise and the starting values.
+FitState StartFit(const std::vector<ConditionedRun>& runs, const RobotConfig& reference, const IdentifyConfig& config);
+// A first, loosely converged solve under the analytic noise, then per run and channel the AR noise
+// of its residuals (config.ar_order > 0).
+void FitNoiseModel(const std::vector<ConditionedRun>& runs, const IdentifyConfig& config, FitState* st);
+// The runs as if the robot had followed its reference (where the log has one): what the
+// reference excites.
+std::vector<ConditionedRun> ReferenceRuns(const std::vector<ConditionedRun>& runs);
+// Least squares with its identifiability loop: solve, fix what the data cannot determine (by the
+// sandwich's relative std) or what only the controller's corrections excite, solve again.
+void SolveLeastSquares(const std::vector<ConditionedRun>& runs, const std::vector<ConditionedRun>& by_reference,
+                       const IdentifyConfig& config, FitState* st);
+// The load's mass onto its physical bound where the estimate is below it, and solve again.
+void RespectLoadMassBound(const std::vector<ConditionedRun>& runs, const IdentifyConfig& config, FitState* st);
+// The least-squares sandwich covariance F^-1 M F^-1 (cov_full, cov).
+void LeastSquaresCovariance(const IdentifyConfig& config, FitState* st);
+// Instrumental-variables refinement of the least-squares estimate (instrumental_variables.cpp).
+// Returns the parameters the instruments leave undetermined (at most one: fix it and fit again).
+std::vector<std::string> RefineWithInstruments(const std::vector<ConditionedRun>& runs,
+                                               const std::vector<ConditionedRun>& by_reference,
+                                               const RobotConfig& reference, const IdentifyConfig& config,
+                                               FitState* st);
+// Fixes the named parameters at their starting values and restarts x and the offsets.
+void FixParameters(const std::vector<std::string>& names, const std::vector<ConditionedRun>& runs,
+                   const IdentifyConfig& config, FitState* st);
+// The result in named parameters, the per-run swing offsets and residuals.
+FitResult AssembleFit(const std::vector<ConditionedRun>& runs, const RobotConfig& reference,
+                      const IdentifyConfig& config, const FitState& st);
+
+// Helpers of the stages.
+ceres::Solver::Summary Solve(ceres::Problem* problem, const IdentifyConfig& config);
+// The swing rows' part of info's meat from the swing encoder's quantization (SwingQuantizationMeat)
+// in place of their scores' kernel estimate; `rows` are J's or the instruments', `at` the
+// parameters. No change with hac_lags 0 or swing_covariance: kernel.
+void ModelSwingMeat(const std::vector<ConditionedRun>& runs, const IdentifyConfig& config, const FitState& st,
+                    const ceres::CRSMatrix& rows, const std::vector<double>& at, detail::Information* info);
+// The least-squares information at x and the offsets (info_full, info, jacobian).
+void LeastSquaresInformation(const std::vector<ConditionedRun>& runs, const IdentifyConfig& config, FitState* st);
 
 }  // namespace wmrid::id::ee
