@@ -117,260 +117,328 @@ ceres::CostFunction* MakeOutputErrorCost(const ParamTable* table, const Shooting
   return new SegmentCost(model, Eigen::MatrixXd(n.d.cwiseSqrt().cwiseInverse().asDiagonal()));
 }
 
-FitResult EstimateOutputError(const std::vector<RunLog>& logs, const RobotConfig& reference,
-                                   const IdentifyConfig& config, const FitResult* start) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const OutputErrorConfig& oc = config.output_error;
+namespace {
+
+void CheckOutputErrorConfig(const OutputErrorConfig& oc, const RobotConfig& reference) {
   if (oc.noise != "process" && oc.noise != "measurement")
     throw std::invalid_argument("output_error.noise: '" + oc.noise + "' is not one of: measurement, process");
   if (!(oc.continuity_angle_std_rad > 0) || !(oc.continuity_rate_std_radps > 0) || !(oc.disturbance_std_Nm >= 0))
     throw std::invalid_argument("output_error: the continuity stds must be positive and disturbance_std_Nm not negative");
-  const bool process = ProcessNoise(oc);
-  if (process && !(reference.disturbance.correlation_time_s > 0))
+  if (ProcessNoise(oc) && !(reference.disturbance.correlation_time_s > 0))
     throw std::invalid_argument("disturbance.correlation_time_s of the parameters must be positive");
-  (void)ConditionRuns(logs, reference, config);  // the same validation as the equation error
-  ParamTable table(reference.physical, config.parameters, config.distribution);
+}
+
+// The parameters the equation error (start) held are held here too; those it found not
+// identifiable are reported so (dropped).
+void HoldWhatTheStartHeld(const FitResult& start, ParamTable* table, std::vector<std::string>* dropped) {
+  for (const auto& e : start.parameters) {
+    const bool in_table = std::any_of(table->entries().begin(), table->entries().end(),
+                                      [&e](const ParamTable::Entry& t) { return t.name == e.name; });
+    if (!in_table || e.estimated) continue;
+    *table = table->WithFixed(e.name, e.value);
+    const bool was_estimated = std::find(start.not_identifiable.begin(), start.not_identifiable.end(), e.name) !=
+                               start.not_identifiable.end();
+    if (was_estimated) dropped->push_back(e.name);
+  }
+}
+
+// The output-error fit as it goes through its stages; the problem's parameter blocks point into
+// x and states.
+struct ShootingFit {
+  explicit ShootingFit(ParamTable t) : table(std::move(t)) {}
+  ParamTable table;
   std::vector<std::string> dropped;
-  if (start) {
-    for (const auto& e : start->parameters) {
-      const bool in_table = std::any_of(table.entries().begin(), table.entries().end(),
-                                        [&e](const ParamTable::Entry& t) { return t.name == e.name; });
-      if (!in_table) continue;
-      if (!e.estimated) {
-        table = table.WithFixed(e.name, e.value);
-        const bool was_estimated = std::find(start->not_identifiable.begin(), start->not_identifiable.end(), e.name) !=
-                                   start->not_identifiable.end();
-        if (was_estimated) dropped.push_back(e.name);
-      }
-    }
-  }
-  if (table.num_estimated() == 0) throw std::invalid_argument("the config estimates no parameter");
-  std::vector<double> x = table.InitialValues();
-  if (start) {
-    for (int j = 0; j < table.num_estimated(); ++j) {
-      const auto& name = table.entries()[static_cast<std::size_t>(table.estimated()[static_cast<std::size_t>(j)])].name;
-      for (const auto& e : start->parameters)
-        if (e.name == name && e.estimated) x[static_cast<std::size_t>(j)] = e.value;
-    }
-  }
-
+  std::vector<double> x;
   std::vector<ShootingRun> runs;
-  runs.reserve(logs.size());
-  for (std::size_t r = 0; r < logs.size(); ++r)
-    runs.push_back(MakeShootingRun(logs[r], reference, config,
-                                   start && start->swing_offset_rad.size() == logs.size() ? start->swing_offset_rad[r] : NAN));
-  const std::vector<ShootingSegment> segs = MakeSegments(logs, reference, config);
-  if (segs.empty())
-    throw NotIdentifiable("no shooting segment: the robot never moves faster than min_contact_speed_mps and no swing is logged");
-
-  std::vector<std::array<double, kStateSize>> states(segs.size());
-  {
-    const RobotParams<double> p0 = table.Make<double>(x.data(), false);
-    for (std::size_t j = 0; j < segs.size(); ++j) {
-      const auto s = InitialSegmentState(runs[static_cast<std::size_t>(segs[j].run)], segs[j], p0);
-      for (int i = 0; i < kStateSize; ++i) states[j][static_cast<std::size_t>(i)] = s[i];
-    }
-  }
-  std::vector<SegmentModel> models;
-  models.reserve(segs.size());
-  for (const auto& s : segs) models.push_back(MakeModel(table, runs[static_cast<std::size_t>(s.run)], s, oc));
-  const double phi = process ? std::exp(-reference.control.period_s / reference.disturbance.correlation_time_s) : 0.0;
-
-  const int n = table.num_estimated();
-  const ceres::Solver::Options options = detail::SolverOptions(config.solver, detail::ParseLinearSolver(oc.linear_solver));
-  const int passes = process ? 1 + std::max(0, oc.disturbance_passes) : 1;
-  double sigma_d = process ? oc.disturbance_std_Nm : 0.0;
-  std::vector<double> sigma_history = {sigma_d};
-  std::vector<SegmentNoise> noise(segs.size());
-  using Clock = std::chrono::steady_clock;
-  double linearise_s = 0;
-  auto linearise = [&] {
-    const auto tl = Clock::now();
-    ParallelFor(segs.size(), config.solver.threads, [&](std::size_t j) {
-      noise[j] = MakeSegmentNoise(models[j], table.Make<double>(x.data(), models[j].run->load), states[j].data(), oc, phi);
-    });
-    linearise_s += std::chrono::duration<double>(Clock::now() - tl).count();
-  };
-  linearise();
-
+  std::vector<ShootingSegment> segs;
+  std::vector<std::array<double, kStateSize>> states;  // per segment: its initial state
+  std::vector<SegmentModel> models;                    // per segment
+  std::vector<SegmentNoise> noise;                     // per segment, at the last linearisation
+  double phi = 0;                                      // the floor torque's correlation over a period
+  double sigma_d = 0;                                  // floor-torque std per wheel [N m]
+  std::vector<double> sigma_history;
   std::unique_ptr<ceres::Problem> problem;
   ceres::Solver::Summary summary;
   int residuals = 0, iterations = 0;
-  // Per run: evaluations of its segments that gave non-finite values (see SegmentCost).
-  const std::unique_ptr<std::atomic<long>[]> non_finite(new std::atomic<long>[logs.size()]());
-  auto non_finite_account = [&]() {
-    std::ostringstream os;
-    long total = 0;
-    for (std::size_t i = 0; i < logs.size(); ++i) {
-      const long c = non_finite[i].load();
-      if (c == 0) continue;
-      os << (total ? ", " : "") << logs[i].path << " (" << c << ")";
-      total += c;
-    }
-    return total ? std::to_string(total) + " segment evaluations could not be simulated (non-finite), in " + os.str()
-                 : std::string();
-  };
+  double initial_cost = 0, solve_s = 0, linear_s = 0, jacobian_s = 0, residual_s = 0, linearise_s = 0;
   std::ostringstream pass_log;
-  double solve_s = 0, linear_s = 0, jacobian_s = 0, residual_s = 0, initial_cost = 0;
+  std::unique_ptr<std::atomic<long>[]> non_finite;  // per run: evaluations that gave non-finite values
+  std::string bound_note;
+
+  void AddTimes(const ceres::Solver::Summary& s) {
+    solve_s += s.total_time_in_seconds;
+    linear_s += s.linear_solver_time_in_seconds;
+    jacobian_s += s.jacobian_evaluation_time_in_seconds;
+    residual_s += s.residual_evaluation_time_in_seconds;
+  }
+};
+
+std::string NonFiniteAccount(const std::vector<RunLog>& logs, const ShootingFit& f) {
+  std::ostringstream os;
+  long total = 0;
+  for (std::size_t i = 0; i < logs.size(); ++i) {
+    const long c = f.non_finite[i].load();
+    if (c == 0) continue;
+    os << (total ? ", " : "") << logs[i].path << " (" << c << ")";
+    total += c;
+  }
+  return total ? std::to_string(total) + " segment evaluations could not be simulated (non-finite), in " + os.str()
+               : std::string();
+}
+
+// The shooting runs, their segments, initial states and models.
+void MakeShooting(const std::vector<RunLog>& logs, const RobotConfig& reference, const IdentifyConfig& config,
+                  const FitResult* start, ShootingFit* f) {
+  f->runs.reserve(logs.size());
+  for (std::size_t r = 0; r < logs.size(); ++r)
+    f->runs.push_back(MakeShootingRun(logs[r], reference, config,
+                                      start && start->swing_offset_rad.size() == logs.size() ? start->swing_offset_rad[r] : NAN));
+  f->segs = MakeSegments(logs, reference, config);
+  if (f->segs.empty())
+    throw NotIdentifiable("no shooting segment: the robot never moves faster than min_contact_speed_mps and no swing is logged");
+  f->states.resize(f->segs.size());
+  const RobotParams<double> p0 = f->table.Make<double>(f->x.data(), false);
+  for (std::size_t j = 0; j < f->segs.size(); ++j) {
+    const auto s = InitialSegmentState(f->runs[static_cast<std::size_t>(f->segs[j].run)], f->segs[j], p0);
+    for (int i = 0; i < kStateSize; ++i) f->states[j][static_cast<std::size_t>(i)] = s[i];
+  }
+  f->models.reserve(f->segs.size());
+  for (const auto& s : f->segs) f->models.push_back(MakeModel(f->table, f->runs[static_cast<std::size_t>(s.run)], s, config.output_error));
+  f->noise.resize(f->segs.size());
+  f->non_finite.reset(new std::atomic<long>[logs.size()]());
+}
+
+// Every segment's noise model along its simulation at the current x and states.
+void Linearise(const IdentifyConfig& config, ShootingFit* f) {
+  const auto tl = std::chrono::steady_clock::now();
+  ParallelFor(f->segs.size(), config.solver.threads, [&](std::size_t j) {
+    f->noise[j] = MakeSegmentNoise(f->models[j], f->table.Make<double>(f->x.data(), f->models[j].run->load),
+                                   f->states[j].data(), config.output_error, f->phi);
+  });
+  f->linearise_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - tl).count();
+}
+
+// A new problem weighted by the current noise model: segments, held state components, bounds
+// and priors.
+void BuildShootingProblem(const IdentifyConfig& config, ShootingFit* f) {
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::TAKE_OWNERSHIP;
+  f->problem = std::make_unique<ceres::Problem>(po);
+  f->residuals = 0;
+  std::vector<Eigen::MatrixXd> weights(f->segs.size());
+  ParallelFor(f->segs.size(), config.solver.threads,
+              [&](std::size_t j) { weights[j] = Whitening(Covariance(f->noise[j], f->sigma_d)); });
+  for (std::size_t j = 0; j < f->segs.size(); ++j) {
+    ceres::CostFunction* c =
+        new SegmentCost(f->models[j], std::move(weights[j]), &f->non_finite[static_cast<std::size_t>(f->segs[j].run)]);
+    f->residuals += c->num_residuals();
+    std::vector<double*> blocks = {f->x.data(), f->states[j].data()};
+    if (f->segs[j].has_next) blocks.push_back(f->states[j + 1].data());
+    f->problem->AddResidualBlock(c, nullptr, blocks);
+  }
+  for (std::size_t j = 0; j < f->segs.size(); ++j) {
+    const std::vector<int> c = ConstantComponents(f->runs[static_cast<std::size_t>(f->segs[j].run)], f->segs[j]);
+    if (!c.empty()) f->problem->SetManifold(f->states[j].data(), new ceres::SubsetManifold(kStateSize, c));
+  }
+  detail::AddBoundsAndPriors(f->table, f->x.data(), f->problem.get());
+}
+
+// Re-linearise at the solution and re-estimate the disturbance level from its residuals.
+void ReestimateDisturbance(const IdentifyConfig& config, ShootingFit* f) {
+  Linearise(config, f);
+  std::vector<Eigen::VectorXd> raw(f->segs.size());
+  for (std::size_t j = 0; j < f->segs.size(); ++j) {
+    raw[j].resize(f->models[j].NumResiduals());
+    f->models[j].Raw<double>(f->x.data(), f->states[j].data(), f->segs[j].has_next ? f->states[j + 1].data() : nullptr,
+                             raw[j].data());
+  }
+  std::vector<int> dof(f->segs.size());
+  for (std::size_t j = 0; j < f->segs.size(); ++j)
+    dof[j] = f->models[j].NumResiduals() - kStateSize +
+             static_cast<int>(ConstantComponents(f->runs[static_cast<std::size_t>(f->segs[j].run)], f->segs[j]).size());
+  f->sigma_d = EstimateDisturbanceStd(f->noise, raw, dof);
+  f->sigma_history.push_back(f->sigma_d);
+}
+
+// The solves: with process noise, disturbance_passes short solves each followed by a
+// re-estimation of the disturbance level, then the full solve.
+void SolveShooting(const std::vector<RunLog>& logs, const IdentifyConfig& config,
+                   const ceres::Solver::Options& options, ShootingFit* f) {
+  const OutputErrorConfig& oc = config.output_error;
+  const int passes = ProcessNoise(oc) ? 1 + std::max(0, oc.disturbance_passes) : 1;
   for (int pass = 0; pass < passes; ++pass) {
-    ceres::Problem::Options po;
-    po.manifold_ownership = ceres::TAKE_OWNERSHIP;
-    problem = std::make_unique<ceres::Problem>(po);
-    residuals = 0;
-    std::vector<Eigen::MatrixXd> weights(segs.size());
-    ParallelFor(segs.size(), config.solver.threads, [&](std::size_t j) { weights[j] = Whitening(Covariance(noise[j], sigma_d)); });
-    for (std::size_t j = 0; j < segs.size(); ++j) {
-      ceres::CostFunction* f =
-          new SegmentCost(models[j], std::move(weights[j]), &non_finite[static_cast<std::size_t>(segs[j].run)]);
-      residuals += f->num_residuals();
-      std::vector<double*> blocks = {x.data(), states[j].data()};
-      if (segs[j].has_next) blocks.push_back(states[j + 1].data());
-      problem->AddResidualBlock(f, nullptr, blocks);
-    }
-    for (std::size_t j = 0; j < segs.size(); ++j) {
-      const std::vector<int> c = ConstantComponents(runs[static_cast<std::size_t>(segs[j].run)], segs[j]);
-      if (!c.empty()) problem->SetManifold(states[j].data(), new ceres::SubsetManifold(kStateSize, c));
-    }
-    detail::AddBoundsAndPriors(table, x.data(), problem.get());
+    BuildShootingProblem(config, f);
     // Schur solvers: Ceres picks the eliminated group itself, an independent set of segment states
     // (consecutive segments share a continuity block, so not all of them can be eliminated at once).
     ceres::Solver::Options o = options;
     if (pass + 1 < passes) o.max_num_iterations = std::max(1, oc.disturbance_pass_iterations);
-    ceres::Solve(o, problem.get(), &summary);
-    if (!summary.IsSolutionUsable())
-      throw NotIdentifiable("the output-error solve failed: " + summary.message +
-                            (non_finite_account().empty() ? "" : "; " + non_finite_account()));
-    if (pass == 0) initial_cost = summary.initial_cost;
-    iterations += static_cast<int>(summary.iterations.size()) - 1;
-    pass_log << (pass ? ", " : "") << summary.iterations.size() - 1 << " iterations " << summary.total_time_in_seconds << " s";
-    solve_s += summary.total_time_in_seconds;
-    linear_s += summary.linear_solver_time_in_seconds;
-    jacobian_s += summary.jacobian_evaluation_time_in_seconds;
-    residual_s += summary.residual_evaluation_time_in_seconds;
+    ceres::Solve(o, f->problem.get(), &f->summary);
+    if (!f->summary.IsSolutionUsable())
+      throw NotIdentifiable("the output-error solve failed: " + f->summary.message +
+                            (NonFiniteAccount(logs, *f).empty() ? "" : "; " + NonFiniteAccount(logs, *f)));
+    if (pass == 0) f->initial_cost = f->summary.initial_cost;
+    f->iterations += static_cast<int>(f->summary.iterations.size()) - 1;
+    f->pass_log << (pass ? ", " : "") << f->summary.iterations.size() - 1 << " iterations "
+                << f->summary.total_time_in_seconds << " s";
+    f->AddTimes(f->summary);
     if (pass + 1 == passes) break;
-    // Re-linearise at the solution and re-estimate the disturbance level from its residuals.
-    linearise();
-    std::vector<Eigen::VectorXd> raw(segs.size());
-    for (std::size_t j = 0; j < segs.size(); ++j) {
-      raw[j].resize(models[j].NumResiduals());
-      models[j].Raw<double>(x.data(), states[j].data(), segs[j].has_next ? states[j + 1].data() : nullptr, raw[j].data());
-    }
-    std::vector<int> dof(segs.size());
-    for (std::size_t j = 0; j < segs.size(); ++j)
-      dof[j] = models[j].NumResiduals() - kStateSize +
-               static_cast<int>(ConstantComponents(runs[static_cast<std::size_t>(segs[j].run)], segs[j]).size());
-    sigma_d = EstimateDisturbanceStd(noise, raw, dof);
-    sigma_history.push_back(sigma_d);
+    ReestimateDisturbance(config, f);
   }
+}
 
-  // The load's physical bound, as in the equation error (measured: seed 1040 of the test runs'
-  // spread went below it and left the schema, exit 3).
-  std::string bound_note;
+// The load's physical bound, as in the equation error.
+void RespectLoadMassBound(const ceres::Solver::Options& options, ShootingFit* f) {
   for (int attempt = 0; attempt < 3; ++attempt) {
-    if (!detail::PutLoadMassOnItsBound(table, &x, problem.get(), &bound_note)) break;
-    ceres::Solve(options, problem.get(), &summary);
-    if (!summary.IsSolutionUsable()) throw NotIdentifiable("the output-error solve failed: " + summary.message);
-    iterations += static_cast<int>(summary.iterations.size()) - 1;
-    solve_s += summary.total_time_in_seconds;
-    linear_s += summary.linear_solver_time_in_seconds;
-    jacobian_s += summary.jacobian_evaluation_time_in_seconds;
-    residual_s += summary.residual_evaluation_time_in_seconds;
+    if (!detail::PutLoadMassOnItsBound(f->table, &f->x, f->problem.get(), &f->bound_note)) break;
+    ceres::Solve(options, f->problem.get(), &f->summary);
+    if (!f->summary.IsSolutionUsable()) throw NotIdentifiable("the output-error solve failed: " + f->summary.message);
+    f->iterations += static_cast<int>(f->summary.iterations.size()) - 1;
+    f->AddTimes(f->summary);
   }
+}
 
-  Eigen::MatrixXd cov;
-  const auto tc = Clock::now();
-  const bool full_rank = detail::ParameterCovariance(problem.get(), x.data(), n, config.solver.threads, &cov);
-  const double covariance_s = std::chrono::duration<double>(Clock::now() - tc).count();
-  if (!full_rank)
-    throw NotIdentifiable("the output-error covariance is rank deficient at the solution");
-  const int dof = summary.num_residuals - summary.num_effective_parameters;
-  const double chi2 = dof > 0 ? 2 * summary.final_cost / dof : 1.0;
-  if (chi2 > 1) cov *= chi2;
+// Weighted residual sums of squares by kind: moving and held segments' measured rows, continuity
+// defects.
+struct CostShares {
+  double ss_move = 0, ss_held = 0, ss_cont = 0;
+  int n_move = 0, n_held = 0, n_cont = 0;
+};
 
-  FitResult res;
-  // Per run and row: the angle residuals (simulated - measured) and the segments' innovations
-  // (the whitened residuals of the measured rows), NaN where no segment measures the row.
-  for (const ShootingRun& run : runs) {
+// Per run and row: the angle residuals (simulated - measured) and the segments' innovations (the
+// whitened residuals of the measured rows), NaN where no segment measures the row.
+CostShares SegmentResiduals(const ShootingFit& f, FitResult* res) {
+  for (const ShootingRun& run : f.runs) {
     RawResiduals raw;
     raw.left.assign(run.wl.size(), NAN);
     raw.right = raw.swing = raw.left;
-    res.residuals.push_back(raw);
-    for (auto& w : res.whitened) w.push_back(raw.left);
+    res->residuals.push_back(raw);
+    for (auto& w : res->whitened) w.push_back(raw.left);
   }
-  // Where the cost sits: weighted residuals of moving and of held segments, continuity defects.
-  double ss_move = 0, ss_held = 0, ss_cont = 0;
-  int n_move = 0, n_held = 0, n_cont = 0;
-  for (std::size_t j = 0; j < segs.size(); ++j) {
-    const SegmentModel& f = models[j];
-    Eigen::VectorXd raw(f.NumResiduals());
-    f.Raw<double>(x.data(), states[j].data(), segs[j].has_next ? states[j + 1].data() : nullptr, raw.data());
-    const Eigen::VectorXd e = Whitening(Covariance(noise[j], sigma_d)).triangularView<Eigen::Lower>() * raw;
-    const int meas = f.NumMeasured(), nch = f.Channels();
-    const auto ri = static_cast<std::size_t>(segs[j].run);
-    RawResiduals& out = res.residuals[ri];
-    for (int i = 0; i < f.MeasuredRows(); ++i) {
-      const auto row = static_cast<std::size_t>(segs[j].first_row + i);
+  CostShares cs;
+  for (std::size_t j = 0; j < f.segs.size(); ++j) {
+    const SegmentModel& m = f.models[j];
+    Eigen::VectorXd raw(m.NumResiduals());
+    m.Raw<double>(f.x.data(), f.states[j].data(), f.segs[j].has_next ? f.states[j + 1].data() : nullptr, raw.data());
+    const Eigen::VectorXd e = Whitening(Covariance(f.noise[j], f.sigma_d)).triangularView<Eigen::Lower>() * raw;
+    const int meas = m.NumMeasured(), nch = m.Channels();
+    const auto ri = static_cast<std::size_t>(f.segs[j].run);
+    RawResiduals& out = res->residuals[ri];
+    for (int i = 0; i < m.MeasuredRows(); ++i) {
+      const auto row = static_cast<std::size_t>(f.segs[j].first_row + i);
       int c = 0;
-      if (!segs[j].held) {
+      if (!f.segs[j].held) {
         out.left[row] = raw[i * nch];
         out.right[row] = raw[i * nch + 1];
-        res.whitened[kFitWheelLeft][ri][row] = e[i * nch];
-        res.whitened[kFitWheelRight][ri][row] = e[i * nch + 1];
+        res->whitened[kFitWheelLeft][ri][row] = e[i * nch];
+        res->whitened[kFitWheelRight][ri][row] = e[i * nch + 1];
         c = 2;
       }
-      if (f.run->swing) {
+      if (m.run->swing) {
         out.swing[row] = raw[i * nch + c];
-        res.whitened[kFitSwing][ri][row] = e[i * nch + c];
+        res->whitened[kFitSwing][ri][row] = e[i * nch + c];
       }
     }
-    for (int i = 0; i < f.NumResiduals(); ++i) {
+    for (int i = 0; i < m.NumResiduals(); ++i) {
       const double v = e[i] * e[i];
       if (i >= meas) {
-        ss_cont += v;
-        ++n_cont;
-      } else if (segs[j].held) {
-        ss_held += v;
-        ++n_held;
+        cs.ss_cont += v;
+        ++cs.n_cont;
+      } else if (f.segs[j].held) {
+        cs.ss_held += v;
+        ++cs.n_held;
       } else {
-        ss_move += v;
-        ++n_move;
+        cs.ss_move += v;
+        ++cs.n_move;
       }
     }
   }
-  auto rms = [](double ss, int count) { return count > 0 ? std::sqrt(ss / count) : 0.0; };
+  return cs;
+}
 
-  res.method = Method::kOutputError;
-  res.current = config.current;
-  detail::FillSolverReport(summary, "output-error", &res);
-  res.solver.residuals = residuals;
-  res.solver.residual_blocks = static_cast<int>(segs.size());
-  res.solver.iterations = iterations;
-  res.solver.initial_cost = initial_cost;
-  res.solver.time_s = solve_s;
-  detail::AssembleEstimates(table, x, cov, reference, config, dropped, &res);
-  if (!bound_note.empty()) res.warnings.push_back(bound_note);
+// The fit's account for the warnings: segments, noise model, chi-square, where the cost sits and
+// where the time went.
+std::string FitAccount(const RobotConfig& reference, const IdentifyConfig& config, const ShootingFit& f,
+                       const CostShares& cs, double chi2, double covariance_s, double total_s) {
+  const OutputErrorConfig& oc = config.output_error;
+  auto rms = [](double ss, int count) { return count > 0 ? std::sqrt(ss / count) : 0.0; };
   std::ostringstream os;
-  os << "output-error: " << segs.size() << " shooting segments of up to " << std::max(kMinPeriods, oc.segment_samples)
+  os << "output-error: " << f.segs.size() << " shooting segments of up to " << std::max(kMinPeriods, oc.segment_samples)
      << " periods, ";
-  if (process) {
+  if (ProcessNoise(oc)) {
     os << "floor disturbance as process noise (correlation time " << reference.disturbance.correlation_time_s
        << " s from the parameters), its std per wheel";
-    for (std::size_t i = 0; i < sigma_history.size(); ++i)
-      os << (i == 0 ? " " : " -> ") << sigma_history[i] << (i == 0 ? " N m (start)" : "");
-    os << " N m (estimated from the residuals; solves: " << pass_log.str() << ")";
+    for (std::size_t i = 0; i < f.sigma_history.size(); ++i)
+      os << (i == 0 ? " " : " -> ") << f.sigma_history[i] << (i == 0 ? " N m (start)" : "");
+    os << " N m (estimated from the residuals; solves: " << f.pass_log.str() << ")";
   } else {
     os << "measurement noise only (the floor disturbance is not modelled: biased in closed loop)";
   }
   os << "; reduced chi-square " << chi2 << (chi2 > 1 ? " (covariance scaled by it)" : "")
-     << "; weighted rms: moving rows " << rms(ss_move, n_move) << ", held swing " << rms(ss_held, n_held)
-     << ", continuity " << rms(ss_cont, n_cont) << "; solve " << solve_s << " s (linear solver " << linear_s
-     << " s, Jacobians " << jacobian_s << " s, residuals " << residual_s << " s); linearisations " << linearise_s
-     << " s, covariance " << covariance_s << " s; total "
-     << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s";
-  res.warnings.push_back(os.str());
-  if (!non_finite_account().empty())
-    res.warnings.push_back("non-finite evaluations: " + non_finite_account() +
-                           "; Ceres rejected those steps and the solve went on");
+     << "; weighted rms: moving rows " << rms(cs.ss_move, cs.n_move) << ", held swing " << rms(cs.ss_held, cs.n_held)
+     << ", continuity " << rms(cs.ss_cont, cs.n_cont) << "; solve " << f.solve_s << " s (linear solver " << f.linear_s
+     << " s, Jacobians " << f.jacobian_s << " s, residuals " << f.residual_s << " s); linearisations " << f.linearise_s
+     << " s, covariance " << covariance_s << " s; total " << total_s << " s";
+  return os.str();
+}
+
+}  // namespace
+
+FitResult EstimateOutputError(const std::vector<RunLog>& logs, const RobotConfig& reference,
+                              const IdentifyConfig& config, const FitResult* start) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const OutputErrorConfig& oc = config.output_error;
+  CheckOutputErrorConfig(oc, reference);
+  (void)ConditionRuns(logs, reference, config);  // the same validation as the equation error
+  ShootingFit f(ParamTable(reference.physical, config.parameters, config.distribution));
+  if (start) HoldWhatTheStartHeld(*start, &f.table, &f.dropped);
+  if (f.table.num_estimated() == 0) throw std::invalid_argument("the config estimates no parameter");
+  f.x = f.table.InitialValues();
+  if (start) {
+    for (int j = 0; j < f.table.num_estimated(); ++j) {
+      const auto& name = f.table.entries()[static_cast<std::size_t>(f.table.estimated()[static_cast<std::size_t>(j)])].name;
+      for (const auto& e : start->parameters)
+        if (e.name == name && e.estimated) f.x[static_cast<std::size_t>(j)] = e.value;
+    }
+  }
+  MakeShooting(logs, reference, config, start, &f);
+  const bool process = ProcessNoise(oc);
+  f.phi = process ? std::exp(-reference.control.period_s / reference.disturbance.correlation_time_s) : 0.0;
+  f.sigma_d = process ? oc.disturbance_std_Nm : 0.0;
+  f.sigma_history = {f.sigma_d};
+  Linearise(config, &f);
+
+  const ceres::Solver::Options options = detail::SolverOptions(config.solver, detail::ParseLinearSolver(oc.linear_solver));
+  SolveShooting(logs, config, options, &f);
+  RespectLoadMassBound(options, &f);
+
+  const int n = f.table.num_estimated();
+  Eigen::MatrixXd cov;
+  const auto tc = Clock::now();
+  const bool full_rank = detail::ParameterCovariance(f.problem.get(), f.x.data(), n, config.solver.threads, &cov);
+  const double covariance_s = std::chrono::duration<double>(Clock::now() - tc).count();
+  if (!full_rank) throw NotIdentifiable("the output-error covariance is rank deficient at the solution");
+  const int dof = f.summary.num_residuals - f.summary.num_effective_parameters;
+  const double chi2 = dof > 0 ? 2 * f.summary.final_cost / dof : 1.0;
+  if (chi2 > 1) cov *= chi2;
+
+  FitResult res;
+  const CostShares cs = SegmentResiduals(f, &res);
+  res.method = Method::kOutputError;
+  res.current = config.current;
+  detail::FillSolverReport(f.summary, "output-error", &res);
+  res.solver.residuals = f.residuals;
+  res.solver.residual_blocks = static_cast<int>(f.segs.size());
+  res.solver.iterations = f.iterations;
+  res.solver.initial_cost = f.initial_cost;
+  res.solver.time_s = f.solve_s;
+  detail::AssembleEstimates(f.table, f.x, cov, reference, config, f.dropped, &res);
+  if (!f.bound_note.empty()) res.warnings.push_back(f.bound_note);
+  res.warnings.push_back(FitAccount(reference, config, f, cs, chi2, covariance_s,
+                                    std::chrono::duration<double>(Clock::now() - t0).count()));
+  const std::string non_finite = NonFiniteAccount(logs, f);
+  if (!non_finite.empty())
+    res.warnings.push_back("non-finite evaluations: " + non_finite + "; Ceres rejected those steps and the solve went on");
   return res;
 }
 
