@@ -114,8 +114,8 @@ std::vector<std::pair<std::string, plot::Figure>> Figures(const id::IdentifyResu
         p.run = d.name;
         p.period_s = c.period_s;
         p.acceleration_form = r.acceleration_form;
-        p.measured[0] = r.acceleration_form ? c.al : c.cur_l;
-        p.measured[1] = r.acceleration_form ? c.ar : c.cur_r;
+        p.measured[0] = r.acceleration_form ? c.wheel_accel_left_radps2 : c.current_left_A;
+        p.measured[1] = r.acceleration_form ? c.wheel_accel_right_radps2 : c.current_right_A;
         p.residual[0] = raw.left, p.residual[1] = raw.right;
         p.swing = c.swing;
         p.swing_residual_Nm = raw.swing;

@@ -101,9 +101,9 @@ void FitNoiseModel(const std::vector<ConditionedRun>& runs, const IdentifyConfig
   st->iterations += SolverIterations(s1);
   for (std::size_t r = 0; r < runs.size(); ++r) {
     const RawResiduals raw = EvaluateRaw(st->table, st->x, runs[r], st->offsets[r]);
-    st->noise[r].channel[0] = FitArNoise(raw.left, config.ar_order, runs[r].sigma_wheel_A[0]);
-    st->noise[r].channel[1] = FitArNoise(raw.right, config.ar_order, runs[r].sigma_wheel_A[1]);
-    st->noise[r].channel[2] = FitArNoise(raw.swing, config.ar_order, runs[r].sigma_swing_Nm);
+    st->noise[r].channel[0] = FitArNoise(raw.left, config.ar_order, runs[r].wheel_residual_std[0]);
+    st->noise[r].channel[1] = FitArNoise(raw.right, config.ar_order, runs[r].wheel_residual_std[1]);
+    st->noise[r].channel[2] = FitArNoise(raw.swing, config.ar_order, runs[r].swing_residual_std_Nm);
   }
 }
 
@@ -116,12 +116,12 @@ std::vector<ConditionedRun> ReferenceRuns(const std::vector<ConditionedRun>& run
     by_reference.push_back(r);
     if (!r.has_reference()) continue;
     ConditionedRun& c = by_reference.back();
-    c.wl = r.ref_wl;
-    c.wr = r.ref_wr;
-    c.al = r.ref_al;
-    c.ar = r.ref_ar;
-    c.cur_l = r.ref_cur_l;
-    c.cur_r = r.ref_cur_r;
+    c.wheel_rate_left_radps = r.reference_wheel_rate_left_radps;
+    c.wheel_rate_right_radps = r.reference_wheel_rate_right_radps;
+    c.wheel_accel_left_radps2 = r.reference_wheel_accel_left_radps2;
+    c.wheel_accel_right_radps2 = r.reference_wheel_accel_right_radps2;
+    c.current_left_A = r.reference_current_left_A;
+    c.current_right_A = r.reference_current_right_A;
   }
   return by_reference;
 }

@@ -15,7 +15,7 @@ using ee::RawRows;
 
 RunNoise AnalyticNoise(const ConditionedRun& run) {
   RunNoise n;
-  const double s[3] = {run.sigma_wheel_A[0], run.sigma_wheel_A[1], run.sigma_swing_Nm};
+  const double s[3] = {run.wheel_residual_std[0], run.wheel_residual_std[1], run.swing_residual_std_Nm};
   for (int c = 0; c < 3; ++c) {
     n.channel[c].phi = {{}};
     n.channel[c].sigma = {std::max(s[c], 1e-12)};

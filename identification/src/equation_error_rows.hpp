@@ -34,36 +34,35 @@ template <typename T>
     const bool wheel_row = j >= lo && j < hi && run.wheel_ok[uj];
     if (!wheel_row && !run.swing) continue;
     Motion<T> m;
-    m.swing_rad = T(run.zeta[uj]) - swing_offset;
-    BodyFromWheelRates(p, T(run.wl[uj]), T(run.wr[uj]), &m.u[0], &m.u[1]);
-    m.u[2] = T(run.u7[uj]);
+    m.swing_rad = T(run.swing_rad[uj]) - swing_offset;
+    BodyFromWheelRates(p, T(run.wheel_rate_left_radps[uj]), T(run.wheel_rate_right_radps[uj]), &m.u[0], &m.u[1]);
+    m.u[2] = T(run.swing_rate_radps[uj]);
     Vec3<T> ud;
-    BodyFromWheelRates(p, T(run.al[uj]), T(run.ar[uj]), &ud[0], &ud[1]);
-    ud[2] = T(run.a7[uj]);
+    BodyFromWheelRates(p, T(run.wheel_accel_left_radps2[uj]), T(run.wheel_accel_right_radps2[uj]), &ud[0], &ud[1]);
+    ud[2] = T(run.swing_accel_radps2[uj]);
     if (wheel_row && run.acceleration_form) {
-      const Vec3<T> f = ForwardDynamics(p, m, DriveInput<T>{T(run.cur_l[uj]), T(run.cur_r[uj])});
+      const Vec3<T> f = ForwardDynamics(p, m, DriveInput<T>{T(run.current_left_A[uj]), T(run.current_right_A[uj])});
       const T& r = p.geometry.wheel_radius_m;
       const T& b = p.geometry.half_track_m;
-      e[0][uj - static_cast<std::size_t>(lo)] = T(run.al[uj]) - (f[0] - b * f[1]) / r;
-      e[1][uj - static_cast<std::size_t>(lo)] = T(run.ar[uj]) - (f[0] + b * f[1]) / r;
+      e[0][uj - static_cast<std::size_t>(lo)] = T(run.wheel_accel_left_radps2[uj]) - (f[0] - b * f[1]) / r;
+      e[1][uj - static_cast<std::size_t>(lo)] = T(run.wheel_accel_right_radps2[uj]) - (f[0] + b * f[1]) / r;
       if (!run.swing) continue;
     }
     if (wheel_row && !run.acceleration_form) {
       const InverseResult<T> id = InverseDynamics(p, m, ud);
-      e[0][uj - static_cast<std::size_t>(lo)] = T(run.cur_l[uj]) - id.current_left_A;
-      e[1][uj - static_cast<std::size_t>(lo)] = T(run.cur_r[uj]) - id.current_right_A;
+      e[0][uj - static_cast<std::size_t>(lo)] = T(run.current_left_A[uj]) - id.current_left_A;
+      e[1][uj - static_cast<std::size_t>(lo)] = T(run.current_right_A[uj]) - id.current_right_A;
     }
-    if (run.swing) s[static_cast<std::size_t>(j - jlo)] = SwingResidual(p, m, ud) - M33 * T(run.a7[uj]);
+    if (run.swing) s[static_cast<std::size_t>(j - jlo)] = SwingResidual(p, m, ud) - M33 * T(run.swing_accel_radps2[uj]);
   }
   if (!run.swing) return;
   for (int k = lo; k < hi; ++k) {
     if (!run.swing_ok[static_cast<std::size_t>(k)]) continue;
     const auto i = static_cast<std::size_t>(k - jlo);
-    // Numerov with the next term of delta^2 = T^2 D^2 (1 + delta^2 / 12 - delta^4 / 240 + ...):
-    // without it the truncation biased the first moment -0.023 % at w T = 0.48 (with it, computed
-    // for a harmonic swing: -0.002 % in w^2).
+    // Numerov with the next term of delta^2 = T^2 D^2 (1 + delta^2 / 12 - delta^4 / 240 + ...), so
+    // that the stencil's truncation at the pendulum's w T stays far below the estimates' sigma.
     e[2][static_cast<std::size_t>(k - lo)] =
-        M33 * T(run.a7[static_cast<std::size_t>(k)]) + (s[i - 1] + T(10) * s[i] + s[i + 1]) / T(12) -
+        M33 * T(run.swing_accel_radps2[static_cast<std::size_t>(k)]) + (s[i - 1] + T(10) * s[i] + s[i + 1]) / T(12) -
         (s[i - 2] - T(4) * s[i - 1] + T(6) * s[i] - T(4) * s[i + 1] + s[i + 2]) / T(240);
   }
 }

@@ -57,8 +57,8 @@ ceres::CRSMatrix InstrumentJacobian(const std::vector<ConditionedRun>& by_refere
     if (!c.swing) continue;
     RobotParams<double> p = p_ls;
     p.load.present = true;
-    c.zeta = SimulatedSwing(c, p, st->offsets[r]);
-    SwingDifferences(c.zeta, c.period_s, &c.u7, &c.a7);
+    c.swing_rad = SimulatedSwing(c, p, st->offsets[r]);
+    SwingDifferences(c.swing_rad, c.period_s, &c.swing_rate_radps, &c.swing_accel_radps2);
   }
   Built bz = BuildProblem(st->table, by_instrument, st->noise, config, st->x.data(), &st->offsets);
   if (bz.offset_column != st->problem.offset_column)

@@ -309,7 +309,7 @@ struct CostShares {
 CostShares SegmentResiduals(const ShootingFit& f, FitResult* res) {
   for (const ShootingRun& run : f.runs) {
     RawResiduals raw;
-    raw.left.assign(run.wl.size(), NAN);
+    raw.left.assign(run.wheel_left_rad.size(), NAN);
     raw.right = raw.swing = raw.left;
     res->residuals.push_back(raw);
     for (auto& w : res->whitened) w.push_back(raw.left);

@@ -26,9 +26,9 @@ constexpr int kJetColumns = 16;
 
 inline bool ProcessNoise(const OutputErrorConfig& c) { return c.noise == "process"; }
 
-// A held segment integrates the swing alone (SwingAcceleration, cheap) and, over a long
-// swing release, resolves the pendulum frequency to 1e-5: with 2 RK4 steps per 0.1 s its phase
-// error alone moved the frequency by +0.003 % (2.7 sigma) on the shipped runs, so it takes 4x.
+// A held segment integrates the swing alone (SwingAcceleration, cheap) and, over a long swing
+// release, determines the pendulum frequency to 1e-5: it takes 4x the RK4 steps of a moving one so
+// that the integrator's phase error stays below that.
 constexpr int kHeldSubstepFactor = 4;
 using Jet = ceres::Jet<double, kJetColumns>;
 

@@ -36,7 +36,7 @@ Eigen::MatrixXd DisturbanceSensitivity(const SegmentModel& model, const RobotPar
     const auto k = static_cast<std::size_t>(seg.first_row + i);
     VehicleState<StateJet> xj;
     for (int c = 0; c < kStateSize; ++c) xj[c] = StateJet(x[c], c);
-    const DriveInput<StateJet> in{StateJet(run.cur_l[k]), StateJet(run.cur_r[k]), StateJet(0.0, kStateSize), StateJet(0.0, kStateSize + 1)};
+    const DriveInput<StateJet> in{StateJet(run.current_left_A[k]), StateJet(run.current_right_A[k]), StateJet(0.0, kStateSize), StateJet(0.0, kStateSize + 1)};
     const VehicleState<StateJet> y = IntegrateHeld(pj, xj, in, run.period_s, model.substeps, false);
     Eigen::Matrix<double, kStateSize, kStateSize> A;
     Eigen::Matrix<double, kStateSize, 2> B;

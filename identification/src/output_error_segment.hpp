@@ -13,10 +13,10 @@ void SegmentModel::Measure(const State& s, int row, T* out) const {
   const auto k = static_cast<std::size_t>(row);
   int c = 0;
   if (!seg->held) {
-    out[c++] = s[kThetaLeft] - T(run->wl[k]);
-    out[c++] = s[kThetaRight] - T(run->wr[k]);
+    out[c++] = s[kThetaLeft] - T(run->wheel_left_rad[k]);
+    out[c++] = s[kThetaRight] - T(run->wheel_right_rad[k]);
   }
-  if (run->swing) out[c] = s[kSwing] - T(run->zeta[k]);
+  if (run->swing) out[c] = s[kSwing] - T(run->swing_rad[k]);
 }
 
 template <typename T>
@@ -31,7 +31,7 @@ void SegmentModel::Raw(const T* x, const T* s0, const double* s1, T* out) const 
     if (i < rows) Measure(s, row, out + i * nch);
     if (i == seg->periods) break;
     const auto k = static_cast<std::size_t>(row);
-    const DriveInput<T> in{T(run->cur_l[k]), T(run->cur_r[k])};
+    const DriveInput<T> in{T(run->current_left_A[k]), T(run->current_right_A[k])};
     s = IntegrateHeld(p, s, in, run->period_s, substeps, seg->held);
   }
   if (!seg->has_next) return;

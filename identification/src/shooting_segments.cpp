@@ -30,11 +30,11 @@ ShootingRun MakeShootingRun(const RunLog& log, const RobotConfig& ref, const Ide
   s.swing = log.load_present && log.has_swing();
   s.period_s = ref.control.period_s;
   const std::size_t n = log.size();
-  s.cur_l.resize(n);
-  s.cur_r.resize(n);
-  s.wl.resize(n);
-  s.wr.resize(n);
-  s.zeta.assign(n, 0.0);
+  s.current_left_A.resize(n);
+  s.current_right_A.resize(n);
+  s.wheel_left_rad.resize(n);
+  s.wheel_right_rad.resize(n);
+  s.swing_rad.assign(n, 0.0);
   if (config.current == CurrentSource::kDac) RequireDac(log, "the output error with current: dac (current: readback uses the logged currents)");
   const double qw = 1.0 / CountsPerRad(ref.sensors.wheel_encoder_lines, p.left.gear_ratio);
   const double qs = 1.0 / CountsPerRad(ref.sensors.swing_encoder_lines, ref.sensors.swing_gear_ratio);
@@ -42,15 +42,15 @@ ShootingRun MakeShootingRun(const RunLog& log, const RobotConfig& ref, const Ide
   s.sigma_swing_rad = qs / std::sqrt(12.0);
   for (std::size_t k = 0; k < n; ++k) {
     if (config.current == CurrentSource::kDac) {
-      s.cur_l[k] = AmplifierCurrent(p.left, log.dac_left_V[k]);
-      s.cur_r[k] = AmplifierCurrent(p.right, log.dac_right_V[k]);
+      s.current_left_A[k] = AmplifierCurrent(p.left, log.dac_left_V[k]);
+      s.current_right_A[k] = AmplifierCurrent(p.right, log.dac_right_V[k]);
     } else {
-      s.cur_l[k] = log.current_left_A[k];
-      s.cur_r[k] = log.current_right_A[k];
+      s.current_left_A[k] = log.current_left_A[k];
+      s.current_right_A[k] = log.current_right_A[k];
     }
-    s.wl[k] = log.wheel_left_rad[k] + qw / 2;
-    s.wr[k] = log.wheel_right_rad[k] + qw / 2;
-    if (s.swing) s.zeta[k] = std::isfinite(swing_offset_rad) ? log.swing_rad[k] - swing_offset_rad : log.swing_rad[k] + qs / 2;
+    s.wheel_left_rad[k] = log.wheel_left_rad[k] + qw / 2;
+    s.wheel_right_rad[k] = log.wheel_right_rad[k] + qw / 2;
+    if (s.swing) s.swing_rad[k] = std::isfinite(swing_offset_rad) ? log.swing_rad[k] - swing_offset_rad : log.swing_rad[k] + qs / 2;
   }
   return s;
 }
@@ -112,19 +112,19 @@ std::vector<ShootingSegment> MakeSegments(const std::vector<RunLog>& logs, const
 
 Eigen::Matrix<double, 6, 1> InitialSegmentState(const ShootingRun& run, const ShootingSegment& seg,
                                                 const RobotParams<double>& p) {
-  const int n = static_cast<int>(run.wl.size());
+  const int n = static_cast<int>(run.wheel_left_rad.size());
   const int a = seg.first_row;
   const int lo = std::max(a - 1, 0), hi = std::min(a + 1, n - 1);
   const double dt = (hi - lo) * run.period_s;
   const auto ua = static_cast<std::size_t>(a), ul = static_cast<std::size_t>(lo), uh = static_cast<std::size_t>(hi);
   Eigen::Matrix<double, 6, 1> s = Eigen::Matrix<double, 6, 1>::Zero();
-  s[kThetaLeft] = run.wl[ua];
-  s[kThetaRight] = run.wr[ua];
+  s[kThetaLeft] = run.wheel_left_rad[ua];
+  s[kThetaRight] = run.wheel_right_rad[ua];
   if (run.swing) {
-    s[kSwing] = run.zeta[ua];
-    s[kU7] = (run.zeta[uh] - run.zeta[ul]) / dt;
+    s[kSwing] = run.swing_rad[ua];
+    s[kU7] = (run.swing_rad[uh] - run.swing_rad[ul]) / dt;
   }
-  if (!seg.held) BodyFromWheelRates(p, (run.wl[uh] - run.wl[ul]) / dt, (run.wr[uh] - run.wr[ul]) / dt, &s[kU1], &s[kU6]);
+  if (!seg.held) BodyFromWheelRates(p, (run.wheel_left_rad[uh] - run.wheel_left_rad[ul]) / dt, (run.wheel_right_rad[uh] - run.wheel_right_rad[ul]) / dt, &s[kU1], &s[kU6]);
   return s;
 }
 

@@ -16,26 +16,26 @@ namespace wmrid::id::ee {
 // EstimateEquationError). Angles as logged: the swing simulated from the logged angle less the
 // run's swing offset, and the offset added back.
 std::vector<double> SimulatedSwing(const ConditionedRun& run, const RobotParams<double>& p, double offset) {
-  const std::size_t un = run.zeta.size();
+  const std::size_t un = run.swing_rad.size();
   const double T = run.period_s;
   std::vector<double> u1(un), u6(un), d1(un, 0.0), d6(un, 0.0), z(un, 0.0);
-  const std::vector<double>& wl = run.has_reference() ? run.ref_wl : run.wl;
-  const std::vector<double>& wr = run.has_reference() ? run.ref_wr : run.wr;
+  const std::vector<double>& wl = run.has_reference() ? run.reference_wheel_rate_left_radps : run.wheel_rate_left_radps;
+  const std::vector<double>& wr = run.has_reference() ? run.reference_wheel_rate_right_radps : run.wheel_rate_right_radps;
   for (std::size_t j = 0; j < un; ++j) BodyFromWheelRates(p, wl[j], wr[j], &u1[j], &u6[j]);
   for (std::size_t j = 1; j + 1 < un; ++j) {
     d1[j] = (u1[j + 1] - u1[j - 1]) / (2 * T);
     d6[j] = (u6[j + 1] - u6[j - 1]) / (2 * T);
   }
-  if (un < 4) return run.zeta;
+  if (un < 4) return run.swing_rad;
   auto lerp = [](const std::vector<double>& v, std::size_t j, double f) { return v[j] + f * (v[j + 1] - v[j]); };
   auto accel = [&](double zeta, double rate, std::size_t j, double f) {
     const Motion<double> m{zeta, Vec3<double>(lerp(u1, j, f), lerp(u6, j, f), rate)};
     return SwingAcceleration(p, m, lerp(d1, j, f), lerp(d6, j, f));
   };
-  double zeta = run.zeta[2] - offset, rate = run.u7[2];
-  z[0] = run.zeta[0];
-  z[1] = run.zeta[1];
-  z[2] = run.zeta[2];
+  double zeta = run.swing_rad[2] - offset, rate = run.swing_rate_radps[2];
+  z[0] = run.swing_rad[0];
+  z[1] = run.swing_rad[1];
+  z[2] = run.swing_rad[2];
   constexpr int kSteps = 4;
   const double h = T / kSteps;
   for (std::size_t j = 2; j + 1 < un; ++j) {
@@ -61,8 +61,8 @@ std::vector<double> SimulatedSwing(const ConditionedRun& run, const RobotParams<
 // parameters, then the runs' swing offsets), at parameters x and the runs' offsets. Why not the scores' kernel
 // estimate: the swing residual is close to a second difference of the quantization, whose
 // autocovariances (6 : -4 : 1) cancel against the smooth instruments; a kernel's weights at lags 1
-// and 2 decide the result, Bartlett's left sigma 3.6-4.9x the spread of the estimates and a flat
-// top's estimate was negative (50 seeds). The wheel encoders' quantization, which the swing rows
+// and 2 decide the result (Bartlett's overstates sigma several times; a flat top's can be
+// negative). The wheel encoders' quantization, which the swing rows
 // see through the vehicle's accelerations, is left out (the swing release, which determines the
 // swing most, does not move).
 Eigen::MatrixXd SwingQuantizationMeat(const ParamTable& table, const std::vector<double>& x,
@@ -100,22 +100,22 @@ Eigen::MatrixXd SwingQuantizationMeat(const ParamTable& table, const std::vector
       if (klo >= khi) continue;
       const int lo = std::max(run.first_row, klo - h);
       const auto uj = static_cast<std::size_t>(j);
-      const double zj = run.zeta[uj];
+      const double zj = run.swing_rad[uj];
       double keep_u7[5], keep_a7[5];
       const int dlo = std::max(0, j - 2), dhi = std::min(rows - 1, j + 2);
       for (int i = dlo; i <= dhi; ++i) {
-        keep_u7[i - dlo] = run.u7[static_cast<std::size_t>(i)];
-        keep_a7[i - dlo] = run.a7[static_cast<std::size_t>(i)];
+        keep_u7[i - dlo] = run.swing_rate_radps[static_cast<std::size_t>(i)];
+        keep_a7[i - dlo] = run.swing_accel_radps2[static_cast<std::size_t>(i)];
       }
-      run.zeta[uj] = zj + kStep;
+      run.swing_rad[uj] = zj + kStep;
       for (int i = dlo; i <= dhi; ++i)
-        SwingDifferenceAt(run.zeta, run.period_s, static_cast<std::size_t>(i), &run.u7[static_cast<std::size_t>(i)],
-                          &run.a7[static_cast<std::size_t>(i)]);
+        SwingDifferenceAt(run.swing_rad, run.period_s, static_cast<std::size_t>(i), &run.swing_rate_radps[static_cast<std::size_t>(i)],
+                          &run.swing_accel_radps2[static_cast<std::size_t>(i)]);
       RawRows(table, x.data(), off, run, lo, khi, e1);
-      run.zeta[uj] = zj;
+      run.swing_rad[uj] = zj;
       for (int i = dlo; i <= dhi; ++i) {
-        run.u7[static_cast<std::size_t>(i)] = keep_u7[i - dlo];
-        run.a7[static_cast<std::size_t>(i)] = keep_a7[i - dlo];
+        run.swing_rate_radps[static_cast<std::size_t>(i)] = keep_u7[i - dlo];
+        run.swing_accel_radps2[static_cast<std::size_t>(i)] = keep_a7[i - dlo];
       }
       v.setZero();
       for (int k = klo; k < khi; ++k) {

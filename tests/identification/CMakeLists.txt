@@ -4,6 +4,7 @@ wmrid_test(test_identification
     test_equation_error.cpp
     test_output_error.cpp
     test_inverse_fisher.cpp
+    test_estimator_stages.cpp
   DEPS wmrid::identification wmrid::control Ceres::ceres)
 wmrid_test(test_cli_identify
   SOURCES

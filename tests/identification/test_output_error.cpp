@@ -249,7 +249,7 @@ TEST(OutputError, SegmentCovarianceMatchesMonteCarlo) {
     for (int i = 0; i < P; ++i) {
       v.segment(3 * i, 3) << s[kThetaLeft], s[kThetaRight], s[kSwing];
       const auto k = static_cast<std::size_t>(seg->first_row + i);
-      const DriveInput<double> in{run.cur_l[k], run.cur_r[k], dl[static_cast<std::size_t>(i)], dr[static_cast<std::size_t>(i)]};
+      const DriveInput<double> in{run.current_left_A[k], run.current_right_A[k], dl[static_cast<std::size_t>(i)], dr[static_cast<std::size_t>(i)]};
       s = IntegrateHeld(p, s, in, T, cfg.output_error.substeps);
     }
     v.tail(6) << s[kThetaLeft], s[kThetaRight], s[kSwing], (s[kU1] - b * s[kU6]) / r, (s[kU1] + b * s[kU6]) / r, s[kU7];

@@ -1,5 +1,5 @@
-// Identification of the inertial, tire-friction and load parameters from logged runs (issue 5,
-// DESIGN.md §2-§4, §9): equation-error and output-error least squares over many runs with shared
+// Identification of the inertial, tire-friction and load parameters from logged runs (DESIGN.md
+// §2-§4, §9): equation-error and output-error least squares over many runs with shared
 // parameters, covariance, identifiability in named parameters, validation by simulation.
 //
 // Equation error (DESIGN.md §9). At each sample k of a run, from the quantized encoder angles:
@@ -8,113 +8,75 @@
 // The second difference is the triangular (hat) average of the true acceleration over
 // [t_{k-1}, t_{k+1}], so it is matched against the same average of the input, the mean of the two
 // currents held around the sample, (I_{k-1} + I_k) / 2, the current known from the DAC through the
-// calibrated amplifier line I = clamp(g V + o) (or the read-back, by config). Residuals:
-//   wheels  (I_{k-1} + I_k)/2 - InverseDynamics(p, (zeta_k, u_k), u_dot_k).current      [A]
-//   swing   M33 zeta_ddot_k + (s_{k-1} + 10 s_k + s_{k+1}) / 12                           [N m]
-// with s_j the load's equation without its inertia term (InverseDynamics' swing residual minus
-// M33 zeta_ddot_j). The 1-10-1 weights (Numerov) average the right-hand side the way the second
-// difference averages the left: without them the 10 Hz sampling of a 4.8 rad/s pendulum biases
-// omega0^2 by -2 %. Wheel residuals are used only where every contact rolls faster than
-// min_contact_speed_mps over the stencil (not at rest: stiction holds any current there).
+// calibrated amplifier line I = clamp(g V + o) (or the read-back, by config).
 //
-// Errors in variables: the second difference of quantized angles carries its own noise into the
-// regressor (the acceleration), which biases the inertias towards zero by var(noise)/var(signal):
-// -4 % on the yaw inertia of a 20 s lane change at 10 Hz. The wheel accelerations are therefore
-// taken over a span of s periods, (theta_{k+s} - 2 theta_k + theta_{k-s}) / (s T)^2, the hat
-// average of theta_ddot over [t_{k-s}, t_{k+s}], and matched against the same hat average of
-// the held current, sum_m w_m I_{k+m}, w_m = (s - |m + 1/2|) / s^2, m = -s .. s-1 (s = 1: the mean
-// of the two held currents). The quantization noise falls as 1/s^2, its bias as 1/s^4. The state
-// terms (friction, no-load current) take the wheel rates hat-averaged over the same window (s = 1:
-// the central difference), an O((s T)^2) approximation; rates over one period would carry their
-// quantization into the friction regressors (measured at 100 Hz, s = 30: yaw inertia 61 instead of
-// 27.8 kg m^2).
-// The swing keeps s = 1 (its signal is large against its quantization), its rate a five-point
-// difference (the two-point one attenuates the pendulum's rate by 3.8 % at 10 Hz, which the pivot
-// damping absorbed: +5.2 %, now +1.4 %). Its residual is Numerov's with the next term,
-// J D2(zeta) - (f_{k-1} + 10 f_k + f_{k+1}) / 12 + (f_{k-2} - 4 f_{k-1} + 6 f_k - 4 f_{k+1} +
-// f_{k+2}) / 240, f = J zeta_ddot from the load's equation. Least squares on it kept a bias of many
-// spreads in the swing's parameters, measured over 20 seeds with the swing encoder changed in a copy
-// of the datasets (first moment): 256 lines (CONCIC's) -0.084 %, 2560 lines -0.025 %, 25600 lines
-// -0.023 % with the three-point Numerov residual; with the delta^4 term -0.062 % and -0.001 % (256,
-// 25600 lines). The floor was the stencil's truncation at w T = 0.48 (for a harmonic swing
-// 12 (2 - 2 cos wT) / ((wT)^2 (10 + 2 cos wT)) = 1 - 0.020 % in w^2); the rest is the quantization's
-// errors in variables (the same quantized angles enter sin(zeta) and the second difference),
-// falling with the square of the resolution. The instrumental variables (below) therefore take the
-// swing rows' instruments from the model's swing (SimulatedSwing: driven by the reference, or at
-// rest), free of the encoder: 256 lines -0.034 % over 20 seeds, -0.032 % over 50 (spread 0.011 %,
-// sigma 0.053 %); the output error has neither bias.
-// What remained was the encoder's floor: it reads half a count (0.51 mrad) below the angle on
-// average, and the angle enters the load's gravity sin(zeta). Each run with a logged swing
-// therefore has its own swing offset, logged less true angle (the encoder's zero as mounted, and
-// that half count), estimated beside the shared parameters as a nuisance parameter (config
-// swing_offset: per_run; none for the old model) and marginalized out of their covariance
-// (detail::Marginal). It starts at the run's mean logged angle and stays within 0.2 rad of it.
-// Over 50 seeds: first moment -0.004 % (was -0.032 %), pivot damping +0.2 % (+1.5 %), pendulum
-// frequency -0.002 %; an encoder zero shifted by 0.05 rad changes no estimate (test
-// SwingOffsetAbsorbsAShiftedEncoderZero; without the offsets it moves the first moment by many
-// sigma). Reading the middle of each count instead removed the bias as well, but where the swing
-// spans a few counts around a resting load it made the first moment confidently wrong (11.2 +-
-// 0.35 kg m, truth 8) instead of not identifiable.
+// Wheel residuals, acceleration form (the default): measured wheel acceleration -
+// ForwardDynamics(p, state_k, hat-averaged current) [rad/s^2]. The floor disturbance then enters
+// the residual only, and the exactly known current is the regressor, so neither the disturbance's
+// correlation with the measured acceleration nor the acceleration's quantization noise biases the
+// fit. acceleration_form: false selects the current form, current - InverseDynamics(p, state_k,
+// measured acceleration) [A], with the same stencils. Wheel residuals are used only where every
+// contact rolls faster than min_contact_speed_mps over the stencil (not at rest: stiction holds any
+// current there).
 //
-// Residual form of the wheels. The issue's form, current - InverseDynamics(measured u_dot), regresses
-// the current on the measured acceleration; under a floor disturbance d the acceleration contains
-// M^-1 d at the same instant, so the fit is biased by -cov(d, u_dot)/var(u_dot) (measured: yaw
-// inertia -3.3 %, 7 sigma; effective mass -0.4 %, 3 sigma, on the test runs). The acceleration
-// form, measured wheel acceleration - ForwardDynamics(p, state_k, hat-averaged current), has the
-// disturbance only in its residual and the exactly known current as regressor, so it carries
-// neither that bias nor the errors-in-variables one. acceleration_form: false selects the current
-// form (same stencils) for comparison.
+// Span. The wheel accelerations are taken over a span of s periods (wheel_difference_span),
+// (theta_{k+s} - 2 theta_k + theta_{k-s}) / (s T)^2, the hat average of theta_ddot over
+// [t_{k-s}, t_{k+s}], matched against the same hat average of the held current, sum_m w_m I_{k+m},
+// w_m = (s - |m + 1/2|) / s^2, m = -s .. s-1 (s = 1: the mean of the two held currents). The
+// quantization noise of the acceleration falls as 1/s^2. The state terms (friction, no-load
+// current) take the wheel rates hat-averaged over the same window, an O((s T)^2) approximation.
 //
-// Closed loop: the current inside the stencil's window reacts to the disturbance of the same
-// window (the controller corrects within a period), so current and residual are correlated and the
-// least-squares fit leans towards larger inertias; measured over 100 seeds of the test runs (FF + PD
-// with stiff gains): yaw inertia +2.4 % (0.7 of its spread; 95 % coverage 74 %), effective mass
-// +0.05 %. It falls with the span (s = 1: +0.5 % without whitening, against +3 % at s = 3) while
-// the noise grows; s = 3 is the default. The default therefore refines the least-squares estimate by
-// instrumental variables (instruments: reference): the moment equations Z'r(x) = 0 are solved by
-// chord steps (G = Z'J of the least-squares estimate), Z the Jacobian of the same whitened
-// residuals computed along the logs' references (reference wheel motion, the --params model's
-// currents for it, the model's swing driven by that motion: see the swing above), fixed at the
-// least-squares estimate. The reference does not see the floor disturbance, so Z is uncorrelated
-// with the residual; a run without reference columns instruments its wheel rows by themselves (least
-// squares for it). Measured over the same 100 seeds: yaw inertia +0.02 %, coverage 83 %; the
-// covariance is the instrumental sandwich G^-1 M G^-T, G = Z'J, M the HAC covariance of the scores
-// z_k r_k (below). A straight line's reference excites no turning, so its runs carry no weight
-// for the yaw inertia here (the shipped runs' yaw sigma grows from 0.33 to 0.44 kg m^2).
+// Swing residual (s = 1; its signal is large against its quantization), Numerov's form with the
+// next term of delta^2 = T^2 D^2 (1 + delta^2 / 12 - delta^4 / 240 + ...):
+//   J zeta_ddot_k - (f_{k-1} + 10 f_k + f_{k+1}) / 12 + (f_{k-2} - 4 f_{k-1} + 6 f_k - 4 f_{k+1} + f_{k+2}) / 240
+// [N m], f the load's equation without its inertia term, so that the right-hand side is averaged
+// the way the second difference averages the left. The swing rate is a five-point difference (the
+// two-point one attenuates the pendulum's rate by sin(w T) / (w T)). Each run with a logged swing
+// has its own swing offset, logged less true angle (the encoder's zero as mounted, and the floor
+// quantization's half count), estimated beside the shared parameters as a nuisance parameter
+// (swing_offset: per_run; none: the logged angle is the angle) and marginalized out of their
+// covariance (detail::Marginal). It starts at the run's mean logged angle and stays within 0.2 rad
+// of it.
 //
-// Noise and covariance (so that the sigma mean something). A first pass weights the residuals by
-// the noise propagated from the encoder quantization through the second difference (and the
-// read-back noise when it is used). The residuals also carry the floor disturbance, a coloured
-// process the first pass does not know, so the residuals of that pass are fitted, per run and
-// channel, by an AR(p) model (Yule-Walker, Levinson-Durbin), and the second pass minimises the
-// whitened innovations (the first samples of every contiguous stretch use the lower-order
-// predictors). A low-order AR cannot whiten the stencils' moving average (2 s + 1 rows), and the
-// channels of a row are correlated (one disturbance moves both wheels through the coupled mass
-// matrix), so (J'J)^-1 is too small (measured: sigma / spread 0.55-0.61). The covariance is the
-// sandwich
-//   F^-1 M F^-1,  F = J'J (its inverse by detail::InverseFisher: for this one dense parameter
-//                 block the matrix ceres::Covariance's SPARSE_QR gives, without its QR of the
-//                 whole Jacobian, which took 1.65 s of a 1-hour log's 6.1 s),
-// M = the covariance of the score (detail::ComputeInformation): per run the wheel score terms
-// g_k = sum over both wheels of J_kc' r_kc of row k and their lagged products up to hac_lags rows
-// with flat-top weights, plus the swing's with Bartlett weights; r the cluster-jackknife residuals
+// Closed loop and instrumental variables. The current inside the stencil's window reacts to the
+// disturbance of the same window (the controller corrects within a period), so current and
+// residual are correlated and least squares leans towards larger inertias. The default therefore
+// refines the least-squares estimate by instrumental variables (instruments: reference): the
+// moment equations Z'r(x) = 0 are solved by chord steps (G = Z'J of the least-squares estimate), Z
+// the Jacobian of the same whitened residuals computed along the logs' references (reference
+// wheel motion, the --params model's currents for it, the model's swing driven by that motion,
+// free of the swing encoder's quantization), fixed at the least-squares estimate. The reference
+// does not see the floor disturbance, so Z is uncorrelated with the residual; a run without
+// reference columns instruments its wheel rows by themselves (least squares for it). A straight
+// line's reference excites no turning, so its runs carry no weight for the yaw inertia there.
+//
+// Noise and covariance. A first pass weights the residuals by the noise propagated from the
+// encoder quantization through the second difference (and the read-back noise when it is used).
+// The residuals also carry the floor disturbance, a coloured process, so the residuals of that
+// pass are fitted, per run and channel, by an AR(p) model (ar_order; Yule-Walker,
+// Levinson-Durbin), and the second pass minimises the whitened innovations (the first samples of
+// every contiguous stretch use the lower-order predictors). A low-order AR cannot whiten the
+// stencils' moving average (2 s + 1 rows), and the channels of a row are correlated (one
+// disturbance moves both wheels through the coupled mass matrix), so (J'J)^-1 would be too small.
+// The covariance is the sandwich
+//   F^-1 M F^-1 (least squares; F = J'J, inverted by detail::InverseFisher)   or
+//   G^-1 M G^-T (instrumental variables; G = Z'J),
+// M the covariance of the score (detail::ComputeInformation): per run the wheel score terms
+// g_k = sum over both wheels of J_kc' r_kc of row k (z_kc' r_kc with instruments) and their lagged
+// products up to hac_lags rows with flat-top weights, r the cluster-jackknife residuals
 // (I - P_cc)^-1 r_c, which undo the part of the errors the estimate has fitted. The swing rows'
 // part of M comes from the swing encoder's quantization through the residuals' linear map to the
-// angles (swing_covariance: quantization, the default; SwingQuantizationMeat in
-// equation_error.cpp), not from their scores, whose kernel estimate is dominated by lags 1-2 of a
-// second difference of the quantization (Bartlett: sigma 3-4x the spread). Measured over 50 seeds
-// (bench --seeds 50): sigma / spread 0.86-0.94 for the wheel-driven parameters (0.79-0.85 without
-// the jackknife), 0.93-0.94 for the swing's, coverage of the 95 % intervals 88-96 % for all eight.
-// The identifiability decisions use the same sandwich. ar_order 0 (no whitening) gives sigma / spread
-// 0.84-1.09 but moves the shipped runs' yaw inertia to +14 %: the weighting changes how much the
-// closed-loop correlation above weighs, so the default keeps AR(2).
+// angles (swing_covariance: quantization, the default; SwingQuantizationMeat), or from their
+// scores' Bartlett kernel (kernel: conservative). The identifiability decisions use the same
+// sandwich.
 //
-// Identifiability also asks what the logs' references excite (where the logs have them): the
-// information of the same problem with the reference's motion and the currents the model needs
-// for it. A parameter that the reference leaves undetermined (relative std above
-// max_relative_std) while the logged motion determines it 3 times better is excited only by the
-// controller's corrections of the disturbance, and is reported not identifiable (measured:
-// straight lines under PD give the yaw inertia +16 % with a relative std of 8.8 %).
+// Identifiability: while the information is singular or some parameter's relative std exceeds
+// max_relative_std, the parameter that dominates the weakest direction is fixed at its --params
+// value and the fit repeated. Where the logs have references, the information of the same problem
+// with the reference's motion and the currents the model needs for it tells what the reference
+// excites: a parameter that the reference leaves undetermined while the logged motion determines
+// it 3 times better is excited only by the controller's corrections of the disturbance, and is
+// reported not identifiable. A parameter the instruments leave undetermined is fixed likewise.
 #pragma once
 
 #include <Eigen/Core>
@@ -168,8 +130,7 @@ enum class Instruments { kNone, kReference };
 // whitened residuals have an rms above max_whitened_rms or a lag-1 autocorrelation beyond
 // +-max_lag1_autocorrelation, or a validated run whose simulation fit falls below
 // min_validation_fit_percent on a channel, fails the model adequacy gate: no usable result
-// (fail_is_error, on_failure: error) or warnings (on_failure: warn). The shipped runs give rms
-// 0.83-1.11 and lag 1 within +-0.48, wheel fits near 99 % and swing fits 57-77 %. Read-back
+// (fail_is_error, on_failure: error) or warnings (on_failure: warn). Read-back
 // currents whose mean differs from the calibrated DAC line by more than max_readback_offset_A
 // (and 5 of its sigma) are warned.
 struct AdequacyConfig {
@@ -189,9 +150,8 @@ struct IdentifyConfig {
   int ar_order = 2;                        // AR whitening pass (0: analytic noise levels only)
   int hac_lags = 12;                       // rows of the sandwich covariance's flat-top kernel (0: (J'J)^-1)
   // noise.swing_covariance: the swing rows' part of the equation error's sandwich from the swing
-  // encoder's quantization ("quantization", the default: sigma 0.93-0.94 of the spread over 50
-  // seeds, coverage 90-94 %; SwingQuantizationMeat in equation_error.cpp) or from their scores'
-  // Bartlett kernel ("kernel": sigma 3.1-4.0x the spread, conservative).
+  // encoder's quantization ("quantization", the default; SwingQuantizationMeat) or from their
+  // scores' Bartlett kernel ("kernel": conservative).
   bool swing_quantization_covariance = true;
   // swing_offset: per_run (the default) estimates, for each run with a logged swing, a constant
   // offset of the logged swing angle from the pendulum's angle (the encoder's zero; and the floor
@@ -223,13 +183,17 @@ struct ConditionedRun {
   bool load = false;            // the load is on the robot (log metadata)
   bool swing = false;           // and its swing angle is logged
   double period_s = 0.1;
-  std::vector<double> wl, wr, al, ar;        // wheel rates [rad/s] and accelerations [rad/s^2]
-  std::vector<double> zeta, u7, a7;          // swing angle, rate, acceleration
-  std::vector<double> cur_l, cur_r;          // (I_{k-1} + I_k) / 2 [A]
+  // Wheel rates, hat-averaged over the stencil's window, and accelerations over the span.
+  std::vector<double> wheel_rate_left_radps, wheel_rate_right_radps;
+  std::vector<double> wheel_accel_left_radps2, wheel_accel_right_radps2;
+  std::vector<double> swing_rad, swing_rate_radps, swing_accel_radps2;  // logged swing angle and its differences
+  std::vector<double> current_left_A, current_right_A;                  // hat-averaged held current
   std::vector<std::uint8_t> wheel_ok, swing_ok;
   bool acceleration_form = true;
-  double sigma_wheel_A[2] = {0, 0};          // analytic noise of one wheel residual (rad/s^2 or A)
-  double sigma_swing_Nm = 0;                 // analytic noise of one swing residual
+  // Analytic std of one wheel residual, left and right: rad/s^2 in the acceleration form, A in the
+  // current form.
+  double wheel_residual_std[2] = {0, 0};
+  double swing_residual_std_Nm = 0;          // analytic std of one swing residual
   double swing_step_rad = 0;                 // the swing encoder's quantization step
   int first_row = 2, end_row = 0;            // residual rows k in [first_row, end_row)
   int used_wheel = 0, used_swing = 0;
@@ -237,9 +201,11 @@ struct ConditionedRun {
   // the --params model needs for it: wheel rates, accelerations (same stencil) and hat-averaged
   // currents as above. Empty without reference columns. Used only to tell what the reference
   // excites from what only the controller's corrections do (see EstimateEquationError).
-  std::vector<double> ref_wl, ref_wr, ref_al, ref_ar, ref_cur_l, ref_cur_r;
-  bool has_reference() const { return !ref_wl.empty(); }
-  std::size_t size() const { return wl.size(); }
+  std::vector<double> reference_wheel_rate_left_radps, reference_wheel_rate_right_radps;
+  std::vector<double> reference_wheel_accel_left_radps2, reference_wheel_accel_right_radps2;
+  std::vector<double> reference_current_left_A, reference_current_right_A;
+  bool has_reference() const { return !reference_wheel_rate_left_radps.empty(); }
+  std::size_t size() const { return wheel_rate_left_radps.size(); }
 };
 
 // Validates the logs against the parameters (robot, control period, length) and conditions them.

@@ -1,4 +1,4 @@
-// Output-error estimation with multiple shooting (issue 5, DESIGN.md §2, §9), the floor
+// Output-error estimation with multiple shooting (DESIGN.md §2, §9), the floor
 // disturbance treated as process noise.
 //
 // Each run is cut into shooting segments of up to K = output_error.segment_samples control periods.
@@ -42,7 +42,7 @@
 // moving segments (the held ones do not see it): the sigma_d at which sum_j r_j' C_j^-1 r_j equals
 // their degrees of freedom (residuals minus free state components), with G re-linearised at that
 // solution; disturbance_passes times, then the last solve runs to convergence. The sequence is in
-// the warnings (shipped runs: 0.01 -> 0.0336 -> 0.0294 N m; the truth's is 0.03).
+// the warnings.
 //
 // Which rows: a period is "moving" when both wheels roll faster than min_contact_speed_mps (from
 // encoder first differences) over it and its two neighbours; moving stretches are cut into
@@ -51,10 +51,9 @@
 // rest (stiction, as the plant holds it: the floor torque moves nothing, G = 0) and only the load
 // swings, SwingAcceleration(p, m, 0, 0); their wheel states are constant and only the swing is
 // measured. They take 4 x substeps RK4 steps (cheap: the swing equation alone): a long swing
-// release resolves the pendulum frequency to 1e-5, and with 2 steps per 0.1 s the RK4 phase error
-// alone moved it by +0.003 % (2.7 sigma) on the shipped runs; 4 steps: +0.000 %. Moving segments
-// take 1 step per period: 1 and 2 steps gave the same estimates to every printed digit on the test
-// runs without disturbance (all within 0.01 %), and within 0.02 sigma on the shipped runs.
+// release determines the pendulum frequency to 1e-5, which needs the RK4 phase error well below
+// that. Moving segments take 1 step per period: the input is held over the period and the motion
+// smooth, so more steps do not change the estimates.
 // A stretch's tail shorter than 3 periods joins the segment before it (a stretch shorter than 3
 // periods is dropped).
 //
@@ -63,55 +62,15 @@
 // a held segment, are held constant by a SubsetManifold). The cost's Jacobians are forward-mode
 // Jets of 16 columns per pass over (x, s_j) (one pass for the default 7 parameters), the next
 // state's analytic. The Jacobian is block sparse (segment blocks + the shared x); the Schur
-// solvers eliminate an independent set of segment states. Linear solver (output_error.linear_solver),
-// measured on the shipped runs (13 runs, 431 segments, 2 586 state + 7 parameter unknowns; the same
-// 4 iterations and final cost 4377.03 with all four), medians of 3, wall time on 2 cores (niced
-// fuzzers running beside), Ceres' total and linear-solver time summed over the solves:
-//   `wmrid_bench_identification --calibration cal.yaml --benchmark_filter=BM_OutputErrorShipped
-//    --benchmark_repetitions=3`
-//   SPARSE_SCHUR (default)   1.28 s   Ceres 0.86 s   linear solver 0.020 s
-//   SPARSE_NORMAL_CHOLESKY   1.23 s   Ceres 0.86 s   linear solver 0.009 s
-//   DENSE_SCHUR              1.29 s   Ceres 0.89 s   linear solver 0.092 s
-//   DENSE_QR                 31.0 s   Ceres 30.4 s   linear solver 27.0 s (one run)
-// The Jacobians (the simulation in Jets) are over 95 % of the solve, so the sparse solvers tie within
-// the machine's noise (sd 0.03-0.05 s); SPARSE_SCHUR had the lowest total in both series measured
-// before (5.16 / 5.61 / 5.29 s and 6.55 / 7.30 / 6.88 s, when Ceres' projected line search still
-// evaluated a Jacobian per iteration: cubic interpolation; bisection now, see SolverOptions).
+// solvers eliminate an independent set of segment states. Linear solver: output_error.linear_solver,
+// sparse_schur by default. The Jacobians (the simulation in Jets) take nearly all of a solve, so
+// the sparse solvers take about the same time and dense_qr, which ignores the sparsity, is far
+// slower on more than a few runs.
 //
 // Covariance of x: ceres::Covariance (SPARSE_QR, SuiteSparse) of the whole problem, which
 // marginalises the segment states, scaled by the reduced chi-square 2 cost / (m - n) when it
-// exceeds 1 (it is 0.92 on the shipped runs, so it is not). The identifiability loop of the
-// equation error is not run here; AssembleEstimates still flags large relative sigma.
-//
-// Measured, default config (K = 10), equation_error.cpp of this build for the comparison.
-// Test runs of tests/identification/runs.hpp over 29 seeds (`wmrid_bench_identification --seeds 30
-// --method output-error`: seeds 1000, 1010, ..., 1290; 1040 fails in both methods' parameter
-// file, the load mass 3 sigma low making I1E = J - F^2 / m_E, J held, negative): bias (spread)
-// [sigma / spread, 95 % coverage]
-//   effective mass +0.04 % (0.19 %) [1.02, 97 %]    yaw inertia -0.55 % (3.3 %) [0.80, 93 %]
-//   C_f +0.07 % (0.71 %) [0.89, 90 %]               D_f -0.31 % (3.4 %) [0.94, 93 %]
-//   load mass -0.31 % (1.9 %) [1.09, 97 %]          pendulum frequency 0.000 % (0.001 %) [1.40, 97 %]
-//   disturbance std 0.0295 +- 0.0008 N m (truth 0.03); the equation error's yaw inertia (least
-//   squares then) +1.7 % (3.5 %) [0.77, 76 %], with its instrumental variables now -0.64 % (3.5 %)
-//   [0.79, 86 %]; the methods agree within their combined sigma in 90-100 % of the seeds except on
-//   the load's first moment and pendulum frequency (the equation error's pendulum frequency sits
-//   -0.04 % low, spread 0.005 %). Over 50 seeds (all fitted since the load mass has the F^2 / J
-//   bound here too; seed 1040 left the schema before) the output error: sigma / spread 0.93, 0.81,
-//   0.96, 0.88, 0.93, 1.47, 1.05, 1.47 (mass, yaw, C_f, D_f, load mass, first moment, pivot
-//   damping, pendulum frequency), coverage 90-98 %; the methods agree in 94-100 % of the seeds.
-// The former method (noise: measurement, continuity 1e-4 rad and 5e-3 rad/s, 2 substeps), 11 seeds:
-//   yaw inertia +3.2 % (5.1 %) [0.39, 45 %], effective mass [0.23, 0 %], C_f [0.24, 18 %].
-// On the seed-100 runs, soft diagonal continuity weights from the disturbance's effect over a
-// segment (K = 10: 2e-3 rad, 4.5e-3 rad/s) and shorter segments (K = 5: 7e-4 rad, 3e-3 rad/s;
-// K = 3: 4e-4 rad, 2.4e-3 rad/s) left the yaw inertia at +7.0, +8.1, +7.8 % (hard-ish: +6.9 %):
-// the disturbance inside a segment, not only at its end, carries the bias. K = 20 and K = 10 give
-// the same estimates seed by seed (the differences' sd 0.01-0.1 % of the truth; 19 seeds).
-// Shipped runs (one joint fit): effective mass -0.17 %, yaw inertia +1.02 % +- 1.21 %, C_f -0.38 %,
-// load mass +0.11 %, pendulum frequency +0.000 % +- 0.001 %, disturbance std 0.0294 N m; against
-// the equation error within 0.2 combined sigma on mass, C_f, D_f and load mass, -1.16 sigma on the
-// yaw inertia (EE -0.94 %), -2.5 sigma on the pendulum frequency. The shipped runs regenerated with
-// 10 other seed sets (same presets, controllers, plant): yaw inertia OE +0.47 % (1.45 %) [0.85],
-// EE -0.36 % (1.27 %), within the combined sigma in 8 of 10, the other parameters in 10 of 10.
+// exceeds 1. The identifiability loop of the equation error is not run here; AssembleEstimates
+// still flags large relative sigma.
 #pragma once
 
 #include <Eigen/Core>
@@ -144,8 +103,8 @@ std::vector<ShootingSegment> MakeSegments(const std::vector<RunLog>& logs, const
 struct ShootingRun {
   bool load = false, swing = false;
   double period_s = 0.1;
-  std::vector<double> cur_l, cur_r;           // held current of period k [A]
-  std::vector<double> wl, wr, zeta;           // encoder angles at mid-count [rad]
+  std::vector<double> current_left_A, current_right_A;  // held current of period k
+  std::vector<double> wheel_left_rad, wheel_right_rad, swing_rad;  // encoder angles at mid-count
   double sigma_wheel_rad = 0, sigma_swing_rad = 0;
 };
 // swing_offset_rad: the run's swing offset (FitResult::swing_offset_rad of the equation error:
