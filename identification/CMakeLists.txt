@@ -16,6 +16,8 @@ wmrid_layer(NAME identification
     src/estimates.cpp
     src/identifiability.cpp
     src/information.cpp
+    src/information_jackknife.cpp
+    src/information_leverage.cpp
     src/instrumental_variables.cpp
     src/condition_runs.cpp
     src/equation_error.cpp
