@@ -96,7 +96,7 @@ void BM_OutputErrorShipped(benchmark::State& state) {
     state.SkipWithError("--calibration cal.yaml is needed for the shipped runs");
     return;
   }
-  static const char* const kSolvers[4] = {"sparse_schur", "sparse_normal_cholesky", "dense_schur", "dense_qr"};
+  static const ceres::LinearSolverType kSolvers[4] = {ceres::SPARSE_SCHUR, ceres::SPARSE_NORMAL_CHOLESKY, ceres::DENSE_SCHUR, ceres::DENSE_QR};
   const auto& ref = ShippedRuns().ref;
   const auto& logs = ShippedRuns().logs;
   wmrid::id::IdentifyConfig cfg = wmrid::id::DefaultConfig();
@@ -109,7 +109,7 @@ void BM_OutputErrorShipped(benchmark::State& state) {
     ceres_s += r.solver.time_s;
     linear_s += WarningSeconds(r, "(linear solver");
   }
-  state.SetLabel(kSolvers[state.range(0)]);
+  state.SetLabel(ceres::LinearSolverTypeToString(kSolvers[state.range(0)]));
   const double n = static_cast<double>(state.iterations());
   state.counters["ceres_s"] = ceres_s / n;
   state.counters["linear_solver_s"] = linear_s / n;

@@ -232,7 +232,7 @@ void CheckIdentifyConfig(const id::IdentifyConfig& c) {
                    c.output_error.continuity_angle_std_rad, c.output_error.continuity_rate_std_radps}) {
     CheckFinite("a config number", v);
   }
-  if (c.robust_loss != "none" && c.chunk_samples != 1) {
+  if (c.robust_loss != id::RobustLoss::kNone && c.chunk_samples != 1) {
     throw Violation("a robust loss with residual blocks of several samples");
   }
 }

@@ -7,7 +7,7 @@ wmrid_layer(NAME identification_config
   SOURCES
     src/parameters.cpp
     src/config.cpp
-  DEPS wmrid::models wmrid::datasets)
+  DEPS wmrid::models wmrid::datasets Ceres::ceres)
 # Public headers need models, datasets and nlohmann (json.hpp); Ceres only in src/ (the public
 # headers forward-declare ceres::CostFunction).
 wmrid_layer(NAME identification

@@ -15,12 +15,6 @@ namespace wmrid::id::detail {
 
 
 // Ceres's own parser (case-insensitive, its names): the config reader allows only the listed ones.
-ceres::LinearSolverType ParseLinearSolver(const std::string& name) {
-  ceres::LinearSolverType type;
-  if (!ceres::StringToLinearSolverType(name, &type)) throw std::invalid_argument("unknown linear solver '" + name + "'");
-  return type;
-}
-
 std::string LinearSolverName(ceres::LinearSolverType t) { return ceres::LinearSolverTypeToString(t); }
 
 ceres::Solver::Options SolverOptions(const SolverConfig& c, ceres::LinearSolverType linear_solver) {

@@ -70,7 +70,7 @@ std::vector<std::string> ExcitedOnlyByCorrections(const std::vector<ConditionedR
 }  // namespace
 
 ceres::Solver::Summary Solve(ceres::Problem* problem, const IdentifyConfig& config) {
-  ceres::Solver::Options o = detail::SolverOptions(config.solver, detail::ParseLinearSolver(config.solver.linear_solver));
+  ceres::Solver::Options o = detail::SolverOptions(config.solver, config.solver.linear_solver);
   ceres::Solver::Summary s;
   ceres::Solve(o, problem, &s);
   return s;

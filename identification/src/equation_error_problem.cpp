@@ -32,8 +32,8 @@ Built BuildProblem(const ParamTable& table, const std::vector<ConditionedRun>& r
   out.parameters = {x};
   out.offset_column.assign(runs.size(), -1);
   ceres::LossFunction* loss = nullptr;
-  if (config.robust_loss == "huber") loss = new ceres::HuberLoss(config.robust_scale);
-  if (config.robust_loss == "cauchy") loss = new ceres::CauchyLoss(config.robust_scale);
+  if (config.robust_loss == RobustLoss::kHuber) loss = new ceres::HuberLoss(config.robust_scale);
+  if (config.robust_loss == RobustLoss::kCauchy) loss = new ceres::CauchyLoss(config.robust_scale);
   const int chunk = std::max(1, config.chunk_samples);
   for (std::size_t r = 0; r < runs.size(); ++r) {
     const ConditionedRun& run = runs[r];

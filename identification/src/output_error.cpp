@@ -110,7 +110,7 @@ ceres::CostFunction* MakeOutputErrorCost(const ParamTable* table, const Shooting
   if (whitening) return new SegmentCost(model, *whitening);
   // Measurement noise only: D of MakeSegmentNoise, without the disturbance.
   OutputErrorConfig plain = *config;
-  plain.noise = "measurement";
+  plain.noise = OutputNoise::kMeasurement;
   const std::vector<double> x = table->InitialValues();
   const Eigen::Matrix<double, 6, 1> s0 = Eigen::Matrix<double, 6, 1>::Zero();
   const SegmentNoise n = MakeSegmentNoise(model, table->Make<double>(x.data(), run->load), s0.data(), plain, 0.0);
@@ -120,8 +120,6 @@ ceres::CostFunction* MakeOutputErrorCost(const ParamTable* table, const Shooting
 namespace {
 
 void CheckOutputErrorConfig(const OutputErrorConfig& oc, const RobotConfig& reference) {
-  if (oc.noise != "process" && oc.noise != "measurement")
-    throw std::invalid_argument("output_error.noise: '" + oc.noise + "' is not one of: measurement, process");
   if (!(oc.continuity_angle_std_rad > 0) || !(oc.continuity_rate_std_radps > 0) || !(oc.disturbance_std_Nm >= 0))
     throw std::invalid_argument("output_error: the continuity stds must be positive and disturbance_std_Nm not negative");
   if (ProcessNoise(oc) && !(reference.disturbance.correlation_time_s > 0))
@@ -408,7 +406,7 @@ FitResult EstimateOutputError(const std::vector<RunLog>& logs, const RobotConfig
   f.sigma_history = {f.sigma_d};
   Linearise(config, &f);
 
-  const ceres::Solver::Options options = detail::SolverOptions(config.solver, detail::ParseLinearSolver(oc.linear_solver));
+  const ceres::Solver::Options options = detail::SolverOptions(config.solver, oc.linear_solver);
   SolveShooting(logs, config, options, &f);
   RespectLoadMassBound(options, &f);
 

@@ -24,7 +24,7 @@ constexpr int kStateSize = 6;
 // segment's initial state fit in one pass.
 constexpr int kJetColumns = 16;
 
-inline bool ProcessNoise(const OutputErrorConfig& c) { return c.noise == "process"; }
+inline bool ProcessNoise(const OutputErrorConfig& c) { return c.noise == OutputNoise::kProcess; }
 
 // A held segment integrates the swing alone (SwingAcceleration, cheap) and, over a long swing
 // release, determines the pendulum frequency to 1e-5: it takes 4x the RK4 steps of a moving one so

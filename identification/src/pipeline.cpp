@@ -332,9 +332,9 @@ void CheckConfig(const RobotConfig& reference, const IdentifyConfig& config, Met
   }
   // The output error weights whole shooting segments by their covariance: a robust loss (which
   // Ceres applies per residual block) has no meaning there.
-  if (method == Method::kOutputError && config.robust_loss != "none")
+  if (method == Method::kOutputError && config.robust_loss != RobustLoss::kNone)
     throw InputError(config_name, 0, 0, "robust_loss.type",
-                     "'" + config.robust_loss + "' applies to the equation error only; --method output-error needs none");
+                     "'" + std::string(RobustLossName(config.robust_loss)) + "' applies to the equation error only; --method output-error needs none");
 }
 
 IdentifyResult Identify(const IdentifyRequest& rq) {

@@ -28,7 +28,7 @@ wmrid_test(test_base_parameters
 wmrid_test(test_robot_config
   SOURCES
     test_robot_config.cpp
-  DEPS wmrid::identification wmrid::datasets nlohmann_json::nlohmann_json opencv_core)
+  DEPS wmrid::identification wmrid::datasets nlohmann_json::nlohmann_json opencv_core wmrid::test_cli)
 add_dependencies(test_robot_config wmrid)
 wmrid_test(test_robot_equation_error
   SOURCES

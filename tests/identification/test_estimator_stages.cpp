@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "../../identification/src/equation_error_internal.hpp"
+#include "wmrid/identification/equation_error_internal.hpp"
 #include "runs.hpp"
 #include "wmrid/identification/identify.hpp"
 

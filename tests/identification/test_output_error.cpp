@@ -311,7 +311,7 @@ BothMethods FitBoth(const std::vector<RunLog>& logs, const RobotConfig& nominal,
   std::vector<const FitResult*> solved = {&b.oe};
   if (dense) {
     IdentifyConfig d = cfg;
-    d.output_error.linear_solver = "dense_qr";
+    d.output_error.linear_solver = ceres::DENSE_QR;
     b.oe_dense = EstimateOutputError(logs, nominal, d, &b.ee);
     solved.push_back(&b.oe_dense);
   }
@@ -480,12 +480,9 @@ TEST(OutputError, ShippedConfigEqualsBuiltIn) {
 }
 
 // Bad configs are invalid arguments of the library (the CLI reports them as bad input).
-TEST(OutputError, RejectsBadNoiseConfig) {
+TEST(OutputError, RejectsNonPositiveContinuityStd) {
   const auto& f = Runs();
   IdentifyConfig cfg = DefaultConfig();
-  cfg.output_error.noise = "white";
-  EXPECT_THROW(EstimateOutputError(f.logs, f.nominal, cfg), std::invalid_argument);
-  cfg = DefaultConfig();
   cfg.output_error.continuity_rate_std_radps = 0;
   EXPECT_THROW(EstimateOutputError(f.logs, f.nominal, cfg), std::invalid_argument);
 }

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
-#include "../apps/cli_util.hpp"
+#include "cli_util.hpp"
 #include "wmrid/datasets/robot_description.hpp"
 #include "wmrid/identification/robot_config.hpp"
 

@@ -79,6 +79,7 @@
 // reported not identifiable. A parameter the instruments leave undetermined is fixed likewise.
 #pragma once
 
+#include <ceres/types.h>
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
@@ -99,21 +100,27 @@ namespace wmrid::id {
 enum class Method { kEquationError, kOutputError };
 enum class CurrentSource { kDac, kReadback };
 
+// The config's choices, each an enum parsed in one place (config.cpp; the linear solvers by
+// Ceres's own ceres::StringToLinearSolverType).
+enum class RobustLoss { kNone, kHuber, kCauchy };
+const char* RobustLossName(RobustLoss loss);  // "none", "huber", "cauchy": the config's spelling
+enum class OutputNoise { kProcess, kMeasurement };
+
 struct SolverConfig {
   int max_iterations = 50;
   int threads = 2;
   double function_tolerance = 1e-10;
   double gradient_tolerance = 1e-12;
   double parameter_tolerance = 1e-10;
-  std::string linear_solver = "dense_normal_cholesky";  // equation error: dense_qr | dense_normal_cholesky
+  ceres::LinearSolverType linear_solver = ceres::DENSE_NORMAL_CHOLESKY;  // equation error: DENSE_QR or this
 };
 
 // Output error with multiple shooting (output_error.hpp explains each field's role).
 struct OutputErrorConfig {
   int segment_samples = 10;                // control periods per shooting segment
   int substeps = 1;                        // fixed RK4 steps per control period (4x in held segments)
-  std::string linear_solver = "sparse_schur";  // sparse_schur | sparse_normal_cholesky | dense_qr | dense_schur
-  std::string noise = "process";           // process: floor torque as process noise | measurement: quantization only
+  ceres::LinearSolverType linear_solver = ceres::SPARSE_SCHUR;  // or SPARSE_NORMAL_CHOLESKY, DENSE_QR, DENSE_SCHUR
+  OutputNoise noise = OutputNoise::kProcess;  // process: floor torque as process noise | measurement: quantization only
   double disturbance_std_Nm = 0.01;        // process: start value of the estimated floor-torque std per wheel [N m]
   int disturbance_passes = 2;              // process: re-estimations of that std from the residuals (0: keep the start)
   int disturbance_pass_iterations = 1;     // process: solver iterations before each re-estimation
@@ -145,7 +152,7 @@ struct IdentifyConfig {
   std::vector<ParamSpec> parameters;
   Distribution distribution = Distribution::kScale;
   CurrentSource current = CurrentSource::kDac;
-  std::string robust_loss = "none";        // none | huber | cauchy (on whitened residuals)
+  RobustLoss robust_loss = RobustLoss::kNone;  // on whitened residuals
   double robust_scale = 3.0;
   int ar_order = 2;                        // AR whitening pass (0: analytic noise levels only)
   int hac_lags = 12;                       // rows of the sandwich covariance's flat-top kernel (0: (J'J)^-1)

@@ -16,7 +16,6 @@ namespace wmrid::id::detail {
 
 // Ceres options from the config (STYLE.md: never hard-coded).
 ceres::Solver::Options SolverOptions(const SolverConfig& c, ceres::LinearSolverType linear_solver);
-ceres::LinearSolverType ParseLinearSolver(const std::string& name);
 std::string LinearSolverName(ceres::LinearSolverType t);
 
 // Bounds from the parameter domains and the priors as one NormalPrior block.
