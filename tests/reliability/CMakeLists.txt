@@ -1,4 +1,4 @@
-# Reliability (issue 7): the fuzz corpora replayed in the normal build, and the bad-input corpus
+# Reliability: the fuzz corpora replayed in the normal build, and the bad-input corpus
 # of tests/data/bad/ run through the wmrid command line.
 include(${PROJECT_SOURCE_DIR}/fuzz/inputs.cmake)
 wmrid_test(test_fuzz_regressions SOURCES test_fuzz_regressions.cpp DEPS wmrid_fuzz_inputs)

@@ -1,4 +1,4 @@
-// The bad-input corpus (tests/data/bad/, issue 7): every file in MANIFEST.csv goes through the
+// The bad-input corpus (tests/data/bad/): every file in MANIFEST.csv goes through the
 // wmrid command that reads its format and must give exit status 2, a message on stderr that names
 // the file and the line (file:line[:column]) or the key, and no output file (not even a temporary
 // one) afterwards. Formats whose command does not exist yet are run through their public reader
@@ -133,11 +133,11 @@ std::string CaseName(const ::testing::TestParamInfo<Case>& i) {
 
 INSTANTIATE_TEST_SUITE_P(Corpus, BadInput, ::testing::ValuesIn(LoadManifest()), CaseName);
 
-// Every file in the folder is in the manifest (and the corpus is as large as issue 7 asks).
+// Every file in the folder is in the manifest, and the corpus holds at least 168 cases.
 TEST(BadInputCorpus, ManifestCoversTheFolder) {
   std::map<std::string, int> listed;
   for (const Case& c : LoadManifest()) ++listed[c.file];
-  EXPECT_GE(listed.size(), 168u);  // 118 after round one, and the 50 more of issue 15
+  EXPECT_GE(listed.size(), 168u);  // 118 cases after the first round, and at least 50 more since
   for (const auto& [f, n] : listed) EXPECT_EQ(n, 1) << f << " listed more than once";
   for (const auto& e : fs::recursive_directory_iterator(kDir)) {
     if (!e.is_regular_file()) continue;

@@ -1,4 +1,4 @@
-// Issue 7, outputs and reproducibility: a wmrid command killed mid-write leaves its target absent
+// Outputs and reproducibility: a wmrid command killed mid-write leaves its target absent
 // or complete, never half written; the documented commands regenerate the shipped data exactly;
 // degenerate logs give "not identifiable" (exit 3), never a number.
 #include <gtest/gtest.h>

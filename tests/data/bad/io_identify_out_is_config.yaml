@@ -1,6 +1,6 @@
 %YAML:1.0
 ---
-# Default config of `wmrid identify` (issue 5; the same as wmrid::id::DefaultConfig()).
+# Default config of `wmrid identify` (the same as wmrid::id::DefaultConfig()).
 description: "identifiable set of DESIGN.md section 3: base combinations, tire friction, load"
 # Each parameter: a scalar schema name of DESIGN.md section 3 or a base.* combination;
 # status free | fixed | prior; value: start (free), held value (fixed) or prior mean; std: prior sigma.
