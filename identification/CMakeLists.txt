@@ -28,6 +28,7 @@ wmrid_layer(NAME identification
     src/swing_instruments.cpp
     src/output_error.cpp
     src/output_error_noise.cpp
+    src/output_error_sensitivity.cpp
     src/output_error_segment_double.cpp
     src/output_error_segment_jet.cpp
     src/shooting_segments.cpp

@@ -73,6 +73,9 @@ struct SegmentNoise {
   Eigen::VectorXd d;   // diagonal of D
   Eigen::MatrixXd gq;  // G Q0^(1/2) (m x 2P): the disturbance's share is sigma_d^2 gq gq'
 };
+// Sensitivity G of the raw residuals to the floor torques (dL, dR) of each period of the segment
+// (columns 2k, 2k + 1: period k), by the model's linearisation (output_error_sensitivity.cpp).
+Eigen::MatrixXd DisturbanceSensitivity(const SegmentModel& model, const RobotParams<double>& p, const double* s0);
 // The noise of one segment at parameters p and initial state s0; phi: the floor torque's
 // correlation from one period to the next (output_error_noise.cpp).
 SegmentNoise MakeSegmentNoise(const SegmentModel& model, const RobotParams<double>& p, const double* s0,
