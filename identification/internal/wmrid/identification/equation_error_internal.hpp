@@ -28,9 +28,11 @@ using Jet = ceres::Jet<double, kJetWidth>;
 // Raw residuals of the rows k in [lo, hi) of `run` (see identify.hpp) at the estimated
 // parameters x: e[c][k - lo], c = left, right, swing; the swing angle is the logged one less the
 // run's swing offset [rad]. Rows outside the masks are left at zero.
+// Flattened (equation_error_rows.hpp says why): the attribute is on this first declaration too,
+// since GCC takes a function template's attributes from the declaration the instantiation sees.
 template <typename T>
-void RawRows(const ParamTable& table, const T* x, const T& swing_offset, const ConditionedRun& run, int lo, int hi,
-             std::vector<T> e[3]);
+[[gnu::flatten]] void RawRows(const ParamTable& table, const T* x, const T& swing_offset, const ConditionedRun& run,
+                              int lo, int hi, std::vector<T> e[3]);
 extern template void RawRows<double>(const ParamTable&, const double*, const double&, const ConditionedRun&, int, int,
                                      std::vector<double>[3]);
 extern template void RawRows<Jet>(const ParamTable&, const Jet*, const Jet&, const ConditionedRun&, int, int,
