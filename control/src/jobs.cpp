@@ -297,6 +297,48 @@ ScoreResult ScoreLog(const ScoreRequest& q) {
   return out;
 }
 
+void CheckCommandTimes(const std::vector<double>& t_s, const std::vector<int>& row_line, double T,
+                       const std::string& commands_source, const std::string& plant_source) {
+  for (std::size_t i = 0; i < t_s.size(); ++i) {
+    if (std::abs(t_s[i] - static_cast<double>(i) * T) > 1e-6 * T * static_cast<double>(i + 1)) {
+      std::ostringstream os;
+      os << "t_s must run 0, " << T << ", " << 2 * T << ", ... at the control period of " << plant_source
+         << " (control.period_s = " << T << "); found " << t_s[i];
+      throw InputError(commands_source, i < row_line.size() ? row_line[i] : 0, 1, "t_s", os.str());
+    }
+  }
+}
+
+double OpenLoopSamples(std::size_t table_rows, double settle_s, double T) {
+  if (!(settle_s >= 0) || !std::isfinite(settle_s)) {
+    throw std::invalid_argument("--settle " + Show(settle_s) + ": must be a finite number of seconds >= 0");
+  }
+  const double samples = static_cast<double>(table_rows) + std::round(settle_s / T);
+  if (!(samples <= kMaxRunSamples)) {
+    std::ostringstream os;
+    os << "--settle " << settle_s << ": the run would have " << samples << " samples at the period of " << T
+       << " s (about " << samples * 1e3 / 1e9 << " GB), more than the limit of " << kMaxRunSamples;
+    throw std::invalid_argument(os.str());
+  }
+  return samples;
+}
+
+std::string DacRangeWarning(const std::vector<double>& v, const std::string& column, double range_V,
+                            const std::vector<int>& row_line, const std::string& commands_source) {
+  std::size_t outside = 0, worst = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (std::abs(v[i]) > range_V) {
+      if (outside++ == 0 || std::abs(v[i]) > std::abs(v[worst])) worst = i;
+    }
+  }
+  if (outside == 0) return "";
+  std::ostringstream os;
+  os << commands_source << ": " << outside << " of " << v.size() << " values of " << column
+     << " are outside the DAC range of +-" << range_V << " V (the largest, " << v[worst] << " V, at line "
+     << (worst < row_line.size() ? row_line[worst] : 0) << "): the DAC writes its end code, so those samples are clamped";
+  return os.str();
+}
+
 SimulateResult Simulate(const SimulateRequest& q) {
   RobotConfig cfg = q.params;
   if (q.no_load) cfg.physical.load.present = false;
@@ -304,44 +346,14 @@ SimulateResult Simulate(const SimulateRequest& q) {
   if (q.dac_left_V.size() != q.t_s.size() || q.dac_right_V.size() != q.t_s.size()) {
     throw std::invalid_argument("Simulate: the command columns differ in length");
   }
-  for (std::size_t i = 0; i < q.t_s.size(); ++i) {
-    if (std::abs(q.t_s[i] - static_cast<double>(i) * T) > 1e-6 * T * static_cast<double>(i + 1)) {
-      std::ostringstream os;
-      os << "t_s must run 0, " << T << ", " << 2 * T << ", ... at the control period of " << q.params_source
-         << " (control.period_s = " << T << "); found " << q.t_s[i];
-      throw InputError(q.commands_source, i < q.row_line.size() ? q.row_line[i] : 0, 1, "t_s", os.str());
-    }
-  }
-  if (!(q.settle_s >= 0) || !std::isfinite(q.settle_s)) {
-    throw std::invalid_argument("--settle " + Show(q.settle_s) + ": must be a finite number of seconds >= 0");
-  }
-  const double samples = static_cast<double>(q.t_s.size()) + std::round(q.settle_s / T);
-  if (!(samples <= kMaxRunSamples)) {
-    std::ostringstream os;
-    os << "--settle " << q.settle_s << ": the run would have " << samples << " samples at the period of " << T
-       << " s (about " << samples * 1e3 / 1e9 << " GB), more than the limit of " << kMaxRunSamples;
-    throw std::invalid_argument(os.str());
-  }
+  CheckCommandTimes(q.t_s, q.row_line, T, q.commands_source, q.params_source);
+  const double samples = OpenLoopSamples(q.t_s.size(), q.settle_s, T);
   SimulateResult out;
   // The DAC writes its end code for anything beyond its range: say so instead of simulating a
   // different command silently.
-  for (const auto* column : {&q.dac_left_V, &q.dac_right_V}) {
-    const auto& v = *column;
-    std::size_t outside = 0, worst = 0;
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      if (std::abs(v[i]) > cfg.sensors.dac_range_V) {
-        if (outside++ == 0 || std::abs(v[i]) > std::abs(v[worst])) worst = i;
-      }
-    }
-    if (outside > 0) {
-      std::ostringstream os;
-      os << q.commands_source << ": " << outside << " of " << v.size() << " values of "
-         << (column == &q.dac_left_V ? "dac_left_V" : "dac_right_V") << " are outside the DAC range of +-"
-         << cfg.sensors.dac_range_V << " V (the largest, " << v[worst] << " V, at line "
-         << (worst < q.row_line.size() ? q.row_line[worst] : 0)
-         << "): the DAC writes its end code, so those samples are clamped";
-      out.warnings.push_back(os.str());
-    }
+  for (const auto& [column, name] : {std::pair{&q.dac_left_V, "dac_left_V"}, std::pair{&q.dac_right_V, "dac_right_V"}}) {
+    const std::string w = DacRangeWarning(*column, name, cfg.sensors.dac_range_V, q.row_line, q.commands_source);
+    if (!w.empty()) out.warnings.push_back(w);
   }
   ReplayController ctrl(q.dac_left_V, q.dac_right_V);
   RunOptions o;

@@ -4,6 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "wmrid/control/jobs.hpp"
 #include "wmrid/control/reference.hpp"
 #include "wmrid/datasets/error.hpp"
 #include "wmrid/models/robot/simulate.hpp"
@@ -30,49 +31,20 @@ SimulateRobotResult SimulateRobot(const SimulateRobotRequest& q) {
   for (const auto& column : q.dac_V) {
     if (column.size() != q.t_s.size()) throw std::invalid_argument("SimulateRobot: the command columns differ in length");
   }
-  for (std::size_t i = 0; i < q.t_s.size(); ++i) {
-    if (std::abs(q.t_s[i] - static_cast<double>(i) * T) > 1e-6 * T * static_cast<double>(i + 1)) {
-      std::ostringstream os;
-      os << "t_s must run 0, " << T << ", " << 2 * T << ", ... at the control period of " << q.robot_source
-         << " (control.period_s = " << T << "); found " << q.t_s[i];
-      throw InputError(q.commands_source, i < q.row_line.size() ? q.row_line[i] : 0, 1, "t_s", os.str());
-    }
-  }
-  if (!(q.settle_s >= 0) || !std::isfinite(q.settle_s)) {
-    throw std::invalid_argument("--settle " + Show(q.settle_s) + ": must be a finite number of seconds >= 0");
-  }
+  CheckCommandTimes(q.t_s, q.row_line, T, q.commands_source, q.robot_source);
+  const double samples = OpenLoopSamples(q.t_s.size(), q.settle_s, T);
   if (!std::isfinite(q.initial_swing_rad) || std::abs(q.initial_swing_rad) > 1.5) {
     throw std::invalid_argument("--initial-swing " + Show(q.initial_swing_rad) + ": must be within +-1.5 rad");
   }
   if (q.initial_swing_rad != 0 && !d.load.present) {
     throw std::invalid_argument("--initial-swing needs a load (" + q.robot_source + " describes none)");
   }
-  const double samples = static_cast<double>(q.t_s.size()) + std::round(q.settle_s / T);
-  if (!(samples <= kMaxRunSamples)) {
-    std::ostringstream os;
-    os << "--settle " << q.settle_s << ": the run would have " << samples << " samples at the period of " << T
-       << " s, more than the limit of " << kMaxRunSamples;
-    throw std::invalid_argument(os.str());
-  }
-
   SimulateRobotResult out;
   out.robot_source = q.robot_source;
   for (std::size_t m = 0; m < motors; ++m) {
-    const auto& v = q.dac_V[m];
-    std::size_t outside = 0, worst = 0;
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      if (std::abs(v[i]) > f.sensors.dac_range_V) {
-        if (outside++ == 0 || std::abs(v[i]) > std::abs(v[worst])) worst = i;
-      }
-    }
-    if (outside > 0) {
-      std::ostringstream os;
-      os << q.commands_source << ": " << outside << " of " << v.size() << " values of dac_" << d.drive_names[m]
-         << "_V are outside the DAC range of +-" << f.sensors.dac_range_V << " V (the largest, " << v[worst]
-         << " V, at line " << (worst < q.row_line.size() ? q.row_line[worst] : 0)
-         << "): the DAC writes its end code, so those samples are clamped";
-      out.warnings.push_back(os.str());
-    }
+    const std::string w = DacRangeWarning(q.dac_V[m], "dac_" + d.drive_names[m] + "_V", f.sensors.dac_range_V,
+                                          q.row_line, q.commands_source);
+    if (!w.empty()) out.warnings.push_back(w);
   }
 
   robot::RobotSimulator sim(robot::Assemble(d), f.sensors, f.control);

@@ -145,6 +145,19 @@ struct SimulateResult {
 
 SimulateResult Simulate(const SimulateRequest& request);
 
+// The checks of an open-loop command table, shared by Simulate and SimulateRobot.
+// t_s must run 0, T, 2T, ... (1e-6 relative): InputError naming the commands file, the row's line
+// and t_s, and the plant's file with its control.period_s.
+void CheckCommandTimes(const std::vector<double>& t_s, const std::vector<int>& row_line, double period_s,
+                       const std::string& commands_source, const std::string& plant_source);
+// Samples of the run, the table's plus round(settle_s / T) at 0 V: std::invalid_argument naming
+// --settle for a negative or non-finite settle time or a run over kMaxRunSamples.
+double OpenLoopSamples(std::size_t table_rows, double settle_s, double period_s);
+// The warning for a DAC column with values beyond the DAC's range (the DAC then writes its end
+// code), or "" when there are none.
+std::string DacRangeWarning(const std::vector<double>& values, const std::string& column, double range_V,
+                            const std::vector<int>& row_line, const std::string& commands_source);
+
 // The longest desired table DescribeTrajectory builds: 10^7 rows (about 3 GB of text).
 inline constexpr double kMaxTableRows = 1e7;
 
