@@ -119,6 +119,30 @@ void BM_OutputErrorShipped(benchmark::State& state) {
 }
 BENCHMARK(BM_OutputErrorShipped)->DenseRange(0, 3)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
+// Long logs (--long-spread ROWS [--pieces K] [--long-period P]): the sums of sines of Long() for
+// ROWS rows at period P (default 0.1 s, the shipped runs' rate) on the truth plant without load,
+// fitted whole and as K consecutive pieces. Per estimated parameter: the whole log's estimate
+// against the truth in its own sigma (a bias that grows with the length shows as a z growing
+// like sqrt(ROWS)), and the pieces' spread against their reported sigma (sigma / spread near 1
+// when the covariance is right).
+wmrid::RunLog SinesLog(const wmrid::RobotConfig& plant, int rows, std::uint64_t seed) {
+  const double T = plant.control.period_s;
+  std::vector<double> vl(static_cast<std::size_t>(rows)), vr(static_cast<std::size_t>(rows));
+  for (int k = 0; k < rows; ++k) {
+    const double t = T * k;
+    const double forward = 4.0 * std::sin(2 * M_PI * t / 23.0) + 1.5 * std::sin(2 * M_PI * t / 5.3);
+    const double turn = 2.5 * std::sin(2 * M_PI * t / 7.7) + 1.0 * std::sin(2 * M_PI * t / 2.9);
+    vl[static_cast<std::size_t>(k)] = forward - turn;
+    vr[static_cast<std::size_t>(k)] = forward + turn;
+  }
+  wmrid::ReplayController ctrl(vl, vr);
+  wmrid::RunOptions o;
+  o.seed = seed;
+  o.samples = rows;
+  o.trajectory = "bench-sines";
+  return wmrid::RunClosedLoop(plant, ctrl, o).log;
+}
+
 // One hour at 100 Hz on the truth plant (no load): two sums of sines on the DAC, so that forward
 // motion and yaw are both excited; made once, shorter lengths are its first rows.
 struct LongLog {
@@ -131,24 +155,7 @@ const LongLog& Long() {
     out.plant = wmrid::ReadParams("datasets/concic3/truth.yaml");
     out.plant.physical.load.present = false;
     out.plant.control.period_s = 0.01;
-    const int n = 360000;
-    std::vector<double> vl(n), vr(n);
-    // A forward and a turning command, each of two incommensurate sines: the wheels roll most of
-    // the time (the former design, 2.5 V sines per wheel, crawled against friction 87 % of the time
-    // with a wheel under 5 cm/s, where the equation error uses no rows).
-    for (int k = 0; k < n; ++k) {
-      const double t = 0.01 * k;
-      const double forward = 4.0 * std::sin(2 * M_PI * t / 23.0) + 1.5 * std::sin(2 * M_PI * t / 5.3);
-      const double turn = 2.5 * std::sin(2 * M_PI * t / 7.7) + 1.0 * std::sin(2 * M_PI * t / 2.9);
-      vl[static_cast<std::size_t>(k)] = forward - turn;
-      vr[static_cast<std::size_t>(k)] = forward + turn;
-    }
-    wmrid::ReplayController ctrl(vl, vr);
-    wmrid::RunOptions o;
-    o.seed = 7;
-    o.samples = n;
-    o.trajectory = "bench-sines";
-    out.log = wmrid::RunClosedLoop(out.plant, ctrl, o).log;
+    out.log = SinesLog(out.plant, 360000, 7);
     return out;
   }();
   return l;
@@ -183,29 +190,6 @@ void BM_EquationErrorLong(benchmark::State& state) {
 }
 BENCHMARK(BM_EquationErrorLong)->Arg(360)->Arg(900)->Arg(1800)->Arg(3600)->Unit(benchmark::kMillisecond)->Iterations(1)->MeasureProcessCPUTime()->UseRealTime();
 
-// Long logs (--long-spread ROWS [--pieces K] [--long-period P]): the sums of sines of Long() for
-// ROWS rows at period P (default 0.1 s, the shipped runs' rate) on the truth plant without load,
-// fitted whole and as K consecutive pieces. Per estimated parameter: the whole log's estimate
-// against the truth in its own sigma (a bias that grows with the length shows as a z growing
-// like sqrt(ROWS)), and the pieces' spread against their reported sigma (sigma / spread near 1
-// when the covariance is right).
-wmrid::RunLog SinesLog(const wmrid::RobotConfig& plant, int rows, std::uint64_t seed) {
-  const double T = plant.control.period_s;
-  std::vector<double> vl(static_cast<std::size_t>(rows)), vr(static_cast<std::size_t>(rows));
-  for (int k = 0; k < rows; ++k) {
-    const double t = T * k;
-    const double forward = 4.0 * std::sin(2 * M_PI * t / 23.0) + 1.5 * std::sin(2 * M_PI * t / 5.3);
-    const double turn = 2.5 * std::sin(2 * M_PI * t / 7.7) + 1.0 * std::sin(2 * M_PI * t / 2.9);
-    vl[static_cast<std::size_t>(k)] = forward - turn;
-    vr[static_cast<std::size_t>(k)] = forward + turn;
-  }
-  wmrid::ReplayController ctrl(vl, vr);
-  wmrid::RunOptions o;
-  o.seed = seed;
-  o.samples = rows;
-  o.trajectory = "bench-sines";
-  return wmrid::RunClosedLoop(plant, ctrl, o).log;
-}
 
 wmrid::RunLog Rows(const wmrid::RunLog& log, std::size_t first, std::size_t n) {
   wmrid::RunLog out = log;

@@ -10,16 +10,6 @@
 #include "wmrid/models/robot/simulate.hpp"
 
 namespace wmrid::control {
-namespace {
-
-std::string Show(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
-}  // namespace
-
 SimulateRobotResult SimulateRobot(const SimulateRobotRequest& q) {
   const RobotFile& f = q.robot;
   const auto& d = f.model;
@@ -34,7 +24,9 @@ SimulateRobotResult SimulateRobot(const SimulateRobotRequest& q) {
   CheckCommandTimes(q.t_s, q.row_line, T, q.commands_source, q.robot_source);
   const double samples = OpenLoopSamples(q.t_s.size(), q.settle_s, T);
   if (!std::isfinite(q.initial_swing_rad) || std::abs(q.initial_swing_rad) > 1.5) {
-    throw std::invalid_argument("--initial-swing " + Show(q.initial_swing_rad) + ": must be within +-1.5 rad");
+    std::ostringstream os;
+    os << "--initial-swing " << q.initial_swing_rad << ": must be within +-1.5 rad";
+    throw std::invalid_argument(os.str());
   }
   if (q.initial_swing_rad != 0 && !d.load.present) {
     throw std::invalid_argument("--initial-swing needs a load (" + q.robot_source + " describes none)");

@@ -135,18 +135,8 @@ RobotLog ReadRobotLog(const std::string& path, const RobotFile& robot, const std
 }
 
 std::string FormatRobotLog(const RobotLog& log) {
-  if (!std::isfinite(log.control_period_s) || !(log.control_period_s > 0)) {
-    throw std::invalid_argument("FormatRobotLog: control_period_s must be positive");
-  }
-  std::vector<std::pair<std::string, std::string>> meta = {
-      {"format", kRunLogFormat},
-      {"robot", log.robot},
-      {"trajectory", log.trajectory},
-      {"controller", log.controller},
-      {"control_period_s", FormatNumber(log.control_period_s)},
-      {"seed", std::to_string(log.seed)},
-      {"load_present", log.load_present ? "true" : "false"}};
-  if (!log.synthetic_note.empty()) meta.emplace_back("synthetic", log.synthetic_note);
+  const auto meta = RunLogMetadata(
+      {log.robot, log.trajectory, log.controller, log.synthetic_note, log.control_period_s, log.seed, log.load_present, {}});
   std::vector<std::string> header;
   std::vector<std::vector<double>> columns;
   for (const auto& [name, values] : Slots(log)) {

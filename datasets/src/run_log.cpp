@@ -215,6 +215,26 @@ RunLog ReadRunLog(const std::string& path) {
   return log;
 }
 
+std::vector<std::pair<std::string, std::string>> RunLogMetadata(const RunLogHeader& h) {
+  if (!std::isfinite(h.control_period_s) || !(h.control_period_s > 0)) {
+    throw std::invalid_argument("FormatRunLog: control_period_s must be positive");
+  }
+  std::vector<std::pair<std::string, std::string>> meta = {
+      {"format", kRunLogFormat},
+      {"robot", h.robot},
+      {"trajectory", h.trajectory},
+      {"controller", h.controller},
+      {"control_period_s", FormatNumber(h.control_period_s)},
+      {"seed", std::to_string(h.seed)},
+      {"load_present", h.load_present ? "true" : "false"}};
+  if (!h.synthetic_note.empty()) meta.emplace_back("synthetic", h.synthetic_note);
+  for (const auto& kv : h.extra_metadata) {
+    if (IsReserved(kv.first)) throw std::invalid_argument("FormatRunLog: extra metadata '" + kv.first + "' is reserved");
+    meta.push_back(kv);
+  }
+  return meta;
+}
+
 std::string FormatRunLog(const RunLog& log) {
   const bool d0 = log.s_d_m.empty(), d1 = log.psi_d_rad.empty(), d2 = log.u1_d_mps.empty(), d3 = log.u6_d_radps.empty();
   if (!(d0 == d1 && d1 == d2 && d2 == d3)) {
@@ -228,22 +248,9 @@ std::string FormatRunLog(const RunLog& log) {
       throw std::invalid_argument("FormatRunLog: extra column '" + kv.first + "' has a standard column's name");
     }
   }
-  if (!std::isfinite(log.control_period_s) || !(log.control_period_s > 0)) {
-    throw std::invalid_argument("FormatRunLog: control_period_s must be positive");
-  }
-  std::vector<std::pair<std::string, std::string>> meta = {
-      {"format", kRunLogFormat},
-      {"robot", log.robot},
-      {"trajectory", log.trajectory},
-      {"controller", log.controller},
-      {"control_period_s", FormatNumber(log.control_period_s)},
-      {"seed", std::to_string(log.seed)},
-      {"load_present", log.load_present ? "true" : "false"}};
-  if (!log.synthetic_note.empty()) meta.emplace_back("synthetic", log.synthetic_note);
-  for (const auto& kv : log.extra_metadata) {
-    if (IsReserved(kv.first)) throw std::invalid_argument("FormatRunLog: extra metadata '" + kv.first + "' is reserved");
-    meta.push_back(kv);
-  }
+  const auto meta = RunLogMetadata(
+      {log.robot, log.trajectory, log.controller, log.synthetic_note, log.control_period_s, log.seed, log.load_present,
+       log.extra_metadata});
   std::vector<std::string> header;
   std::vector<std::vector<double>> columns;
   for (const auto& [name, values] : Columns(log)) {

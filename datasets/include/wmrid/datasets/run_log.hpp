@@ -65,6 +65,9 @@ struct RunLogHeader {
   std::vector<std::pair<std::string, std::string>> extra_metadata;
 };
 RunLogHeader ReadRunLogHeader(const CsvTable& table);
+// The metadata lines a run log is written with, in file order (format first). Throws
+// std::invalid_argument for a period that is not positive or an extra key that is reserved.
+std::vector<std::pair<std::string, std::string>> RunLogMetadata(const RunLogHeader& header);
 // The sample times of a log read from `path`: strictly increasing in steps of `period_s`
 // (kRunLogPeriodTolerance); otherwise InputError at the row's line (row_line[i], 0 if absent)
 // naming the step, a gap or a mismatched period.
