@@ -257,12 +257,10 @@ ScoreResult ScoreLog(const ScoreRequest& q) {
                                 ": metadata 'wheel_radius_m' and 'half_track_m' are missing; pass --params for the "
                                 "geometry to dead-reckon with");
   }
-  if (!q.reference && !q.log.has_desired()) {
-    throw std::invalid_argument(q.log_source +
-                                ": no desired trajectory columns (s_d_m, psi_d_rad, u1_d_mps, u6_d_radps); pass "
-                                "--trajectory NAME");
-  }
+  if (q.log.size() < 2) throw std::invalid_argument(q.log_source + ": the log needs at least 2 rows to be scored");
   ScoreResult out;
+  out.motion = SummarizeMotion(q.log, r, b);
+  out.tracking_defined = q.reference || q.log.has_desired();
   out.reference_source = q.reference_source.empty() && q.reference ? q.reference->name() : q.reference_source;
   if (q.reference) {
     // A reference that contradicts the log's metadata is probably the wrong one.
@@ -283,6 +281,7 @@ ScoreResult ScoreLog(const ScoreRequest& q) {
   out.trajectory = q.reference ? q.reference->name() : q.log.trajectory;
   out.controller = q.log.controller;
   out.samples = q.log.size();
+  if (!out.tracking_defined) return out;
   if (q.reference) {
     // An explicit reference wins over the log's own columns.
     RunLog scored = q.log;

@@ -145,15 +145,32 @@ std::string FormatText(const TrajectoryReport& r) {
 }
 
 Json ToJson(const ScoreResult& r) {
+  const MotionSummary& m = r.motion;
   return Json{{"log", r.log_source},
               {"trajectory", r.trajectory},
               {"controller", r.controller},
               {"samples", r.samples},
-              {"indices", ToJson(r.indices)},
+              {"indices", r.tracking_defined ? ToJson(r.indices) : Json(nullptr)},
+              {"motion", Json{{"duration_s", m.duration_s},
+                              {"distance_m", m.distance_m},
+                              {"net_path_m", m.net_path_m},
+                              {"heading_change_rad", m.heading_change_rad},
+                              {"peak_speed_mps", m.peak_speed_mps},
+                              {"peak_yaw_rate_radps", m.peak_yaw_rate_radps}}},
               {"warnings", r.warnings}};
 }
 
 std::string FormatText(const ScoreResult& r) {
+  if (!r.tracking_defined) {
+    const MotionSummary& m = r.motion;
+    std::ostringstream os;
+    os << r.log_source << ": no desired trajectory (" << r.samples
+       << " samples): tracking indices are not defined (pass --trajectory NAME to score against one)\n"
+       << "  dead-reckoned motion: " << m.duration_s << " s, " << m.distance_m << " m travelled (net "
+       << m.net_path_m << " m), heading change " << m.heading_change_rad << " rad, peak speed " << m.peak_speed_mps
+       << " m/s, peak yaw rate " << m.peak_yaw_rate_radps << " rad/s\n";
+    return os.str();
+  }
   std::ostringstream title;
   title << r.log_source << ": " << (r.controller.empty() ? "?" : r.controller) << " on " << r.trajectory << " ("
         << r.samples << " samples)";

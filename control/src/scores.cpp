@@ -46,6 +46,22 @@ DeadReckoning DeadReckon(const RunLog& log, double r, double b) {
   return d;
 }
 
+MotionSummary SummarizeMotion(const RunLog& log, double r, double b) {
+  const DeadReckoning d = DeadReckon(log, r, b);
+  MotionSummary m;
+  const std::size_t n = log.size();
+  if (n == 0) return m;
+  m.duration_s = log.t_s.back() - log.t_s.front();
+  m.net_path_m = d.s_m.back() - d.s_m.front();
+  m.heading_change_rad = d.psi_rad.back() - d.psi_rad.front();
+  for (std::size_t i = 1; i < n; ++i) {
+    m.distance_m += std::abs(d.s_m[i] - d.s_m[i - 1]);
+    m.peak_speed_mps = std::max(m.peak_speed_mps, std::abs(d.u1_mps[i]));
+    m.peak_yaw_rate_radps = std::max(m.peak_yaw_rate_radps, std::abs(d.u6_radps[i]));
+  }
+  return m;
+}
+
 TrackingIndices ScoreRun(const RunLog& log, double r, double b, const Reference* reference) {
   const std::size_t n = log.size();
   if (n < 2) throw std::invalid_argument("ScoreRun: the log needs at least 2 rows");

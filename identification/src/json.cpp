@@ -1,7 +1,9 @@
 // ToJson of an IdentifyResult: method, current, parameters and base (value, std, nominal,
 // estimated, identifiable, interval95, relative_std, note), the output error's start and
 // agreement, not_identifiable, directions, warnings, correlation, relative singular values, the
-// per-run fit (rows, swing offset, validation fit %, residual autocorrelation; without a
+// per-run fit (rows, swing offset, validation fit % and, for a run simulated under its logged
+// currents because it has no DAC columns, "validation_input": "logged_currents"; residual
+// autocorrelation; without a
 // validation "validation": "not run" and no fit_percent) and the solver summary.
 #include "wmrid/identification/json.hpp"
 
@@ -46,6 +48,7 @@ json RunJson(const RunReport& d) {
     }
   }
   if (d.validated) {
+    if (d.identified.driven_by_currents) f["validation_input"] = "logged_currents";
     for (int ch = 0; ch < 3; ++ch) {
       if (ch == kFitSwing && d.identified.channel[ch].empty()) continue;
       f["fit_percent"]["identified"][kFitChannelNames[ch]] = d.identified.fit_percent[ch];

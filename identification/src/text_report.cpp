@@ -71,7 +71,14 @@ void Correlation(const FitResult& res, std::ostream& tx) {
 }
 
 void Runs(const IdentifyResult& r, std::ostream& tx) {
-  if (r.validated)
+  bool currents = false;
+  for (const auto& d : r.runs) currents = currents || (d.validated && d.identified.driven_by_currents);
+  if (r.validated && currents)
+    tx << "\nvalidation: simulation under the logged input (the DAC commands; the logged currents where a run\n"
+          "has no DAC columns, marked 'currents'), fit % (100 (1 - |y - y_sim| / |y - mean y|)),\n"
+          "identified | nominal, and the residual autocorrelation of the fitted runs (lag 1, lags 1..10 outside "
+          "±1.96/√n):\n";
+  else if (r.validated)
     tx << "\nvalidation: simulation under the logged DAC input, fit % (100 (1 - |y - y_sim| / |y - mean y|)),\n"
           "identified | nominal, and the residual autocorrelation of the fitted runs (lag 1, lags 1..10 outside "
           "±1.96/√n):\n";
@@ -80,6 +87,7 @@ void Runs(const IdentifyResult& r, std::ostream& tx) {
           "residual autocorrelation of the fitted runs (lag 1, lags 1..10 outside ±1.96/√n):\n";
   for (const auto& d : r.runs) {
     tx << "  " << std::left << std::setw(20) << d.name << (d.used ? " used    " : " held out");
+    if (d.validated && d.identified.driven_by_currents) tx << " currents";
     for (int ch = 0; ch < 3 && d.validated; ++ch) {
       if (ch == kFitSwing && d.identified.channel[ch].empty()) continue;
       tx << "  " << kFitChannelNames[ch] << " " << Num(d.identified.fit_percent[ch], 4) << " | "

@@ -46,16 +46,20 @@ Simulation SimulateLoggedInput(const RunLog& log, const RobotConfig& params, dou
     initial.swing_rad = log.swing_rad[0] - swing_offset_rad;
     initial.u7_radps = (log.swing_rad[1] - log.swing_rad[0]) / T;
   }
-  RequireDac(log, "validation, which replays the logged commands (it has no current-driven form yet),");
   plant.Reset(initial);
   Simulation s;
+  s.driven_by_currents = !log.has_dac();
   for (auto& c : s.channel) c.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     const PlantState& x = plant.state();
     s.channel[kFitWheelLeft][k] = x.theta_left_rad;
     s.channel[kFitWheelRight][k] = x.theta_right_rad;
     s.channel[kFitSwing][k] = x.swing_rad + swing_offset_rad;
-    if (k + 1 < n) plant.Step(log.dac_left_V[k], log.dac_right_V[k]);
+    if (k + 1 == n) break;
+    if (s.driven_by_currents)
+      plant.Advance(DriveInput<double>{log.current_left_A[k], log.current_right_A[k], 0.0, 0.0}, T);
+    else
+      plant.Step(log.dac_left_V[k], log.dac_right_V[k]);
   }
   s.fit_percent[kFitWheelLeft] = FitPercent(log.wheel_left_rad, s.channel[kFitWheelLeft]);
   s.fit_percent[kFitWheelRight] = FitPercent(log.wheel_right_rad, s.channel[kFitWheelRight]);

@@ -109,7 +109,7 @@ Figure ShootingFigure(const ShootingPlot& d) {
 
 Figure SimulationFigure(const SimulationPlot& d) {
   Figure f;
-  f.title = "simulation under the logged DAC input: " + d.run + (d.held_out ? " (held out)" : "");
+  f.title = std::string(d.driven_by_currents ? "simulation under the logged currents: " : "simulation under the logged DAC input: ") + d.run + (d.held_out ? " (held out)" : "");
   const auto t = Times(d.measured[0].size(), d.period_s);
   const char* ylabel[3] = {"left wheel angle (rad)", "right wheel angle (rad)", "swing angle (rad)"};
   for (int ch = 0; ch < d.channels; ++ch) {

@@ -38,6 +38,7 @@ plot::Figure RunSimulationFigure(const id::RunReport& d, const RunLog& log) {
   s.held_out = !d.used;
   s.period_s = log.control_period_s;
   s.channels = d.identified.channel[id::kFitSwing].empty() ? 2 : 3;
+  s.driven_by_currents = d.identified.driven_by_currents;
   s.measured[0] = log.wheel_left_rad, s.measured[1] = log.wheel_right_rad, s.measured[2] = log.swing_rad;
   for (int ch = 0; ch < 3; ++ch) {
     s.identified[ch] = d.identified.channel[ch], s.nominal[ch] = d.nominal.channel[ch];

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <regex>
 
 #include "cli_util.hpp"
 #include "wmrid/datasets/run_log.hpp"
@@ -82,7 +83,9 @@ TEST(CliControl, InfeasibleRunIsRefusedAndWritesNothing) {
   EXPECT_TRUE(fs::is_empty(d));
 }
 
-TEST(CliControl, ScoringALogWithoutDesiredColumnsNeedsAPreset) {
+// A log without desired columns (driven by hand) has no tracking indices: score says so, prints
+// the dead-reckoned motion instead (exit 0), and scores it against a preset when one is named.
+TEST(CliControl, ScoringALogWithoutDesiredColumnsGivesItsMotionNotIndices) {
   const fs::path d = ScratchDir("nodesired");
   const std::string log = (d / "pd.csv").string();
   ASSERT_EQ(RunWmrid("run --plant " + kNominal + " --controller PD --controller-params " + kNominal +
@@ -95,8 +98,21 @@ TEST(CliControl, ScoringALogWithoutDesiredColumnsNeedsAPreset) {
   const std::string bare = (d / "bare.csv").string();
   WriteRunLog(bare, l);
   const auto no = RunWmrid("score --log " + bare);
-  EXPECT_EQ(no.status, 2);
-  EXPECT_NE(no.err.find("--trajectory"), std::string::npos) << no.err;
+  ASSERT_EQ(no.status, 0) << no.err;
+  EXPECT_NE(no.out.find("tracking indices are not defined (pass --trajectory NAME"), std::string::npos) << no.out;
+  EXPECT_EQ(no.out.find("path length [m]"), std::string::npos) << no.out;
+  const auto no_json = RunWmrid("score --log " + bare + " --json");
+  ASSERT_EQ(no_json.status, 0) << no_json.err;
+  EXPECT_NE(no_json.out.find("\"indices\": null"), std::string::npos) << no_json.out;
+  // SL_2 is a 10 m straight line: the robot travels it forward once.
+  const std::smatch m = [&] {
+    std::smatch mm;
+    static const std::regex re("\"distance_m\": ([0-9.eE+-]+)");
+    std::regex_search(no_json.out, mm, re);
+    return mm;
+  }();
+  ASSERT_EQ(m.size(), 2u) << no_json.out;
+  EXPECT_NEAR(std::stod(m[1]), 10.0, 0.05) << no_json.out;
   const auto a = RunWmrid("score --log " + bare + " --trajectory SL_2 --json");
   const auto b = RunWmrid("score --log " + log + " --json");
   ASSERT_EQ(a.status, 0) << a.err;

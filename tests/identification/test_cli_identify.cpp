@@ -215,6 +215,39 @@ TEST_F(CliIdentify, ReadbackCurrentIsSaid) {
   EXPECT_NO_THROW(ReadParams((d / "id.json").string()));
 }
 
+// A current-only log (no DAC columns: a robot whose controller logs currents, or one driven by
+// hand) is fitted on its read-back currents and validated by simulating the model under those
+// currents; the JSON says which input drove the simulation, and the identified model predicts
+// the wheels far better than the nominal one (the nominal inertia is 20 % high, friction half).
+TEST_F(CliIdentify, CurrentOnlyLogsAreValidatedUnderTheirLoggedCurrents) {
+  const fs::path d = ScratchDir("identify_current_only");
+  fs::create_directories(d / "runs");
+  for (const char* name : {"SL_2.csv", "LC_2.csv", "swing.csv"}) {
+    RunLog log = ReadRunLog(F(std::string("runs/") + name));
+    log.dac_left_V.clear();
+    log.dac_right_V.clear();
+    WriteRunLog((d / "runs" / name).string(), log);
+  }
+  const auto r = RunWmrid(Base() + " --log-dir " + (d / "runs").string() + " --current readback --validate --json --out " +
+                          (d / "id.yaml").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("\"validation_input\": \"logged_currents\""), std::string::npos) << r.out;
+  for (const char* run : {"SL_2", "LC_2"}) {
+    const auto at = r.out.find("\"" + std::string(run) + "\": {");
+    ASSERT_NE(at, std::string::npos) << run;
+    const std::string fit = r.out.substr(at);
+    const double identified = JsonNumber(fit, "identified", "wheel_left_rad");
+    const double nominal = JsonNumber(fit, "nominal", "wheel_left_rad");
+    EXPECT_GT(identified, 95.0) << run;
+    EXPECT_GT(identified, nominal + 10.0) << run;
+  }
+  const auto text = RunWmrid(Base() + " --log-dir " + (d / "runs").string() + " --current readback --validate --out " +
+                             (d / "id2.yaml").string());
+  ASSERT_EQ(text.status, 0) << text.err;
+  EXPECT_NE(text.out.find("the logged currents where a run"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find(" currents "), std::string::npos) << text.out;
+}
+
 // Without the swing release the load mass is barely determined (read-back current: 219 +- 328 kg,
 // truth 20, where it used to be reported with exit 0): a sigma above the value is no estimate.
 TEST_F(CliIdentify, ALoadMassWithoutTheSwingRunIsNoResult) {

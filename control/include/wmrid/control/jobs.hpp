@@ -109,8 +109,12 @@ struct ScoreRequest {
   std::string reference_source;                        // how the caller named it (messages)
 };
 
+// A log without a desired trajectory (driven by hand) and no `reference` has no tracking indices:
+// tracking_defined is false and `indices` stays zero (not printed); `motion` is always filled.
 struct ScoreResult {
+  bool tracking_defined = true;
   TrackingIndices indices;
+  MotionSummary motion;
   std::string log_source, trajectory, controller;
   std::size_t samples = 0;
   std::vector<std::string> warnings;  // a reference whose name or duration contradicts the log

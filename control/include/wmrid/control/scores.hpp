@@ -33,6 +33,15 @@ struct DeadReckoning {
 };
 DeadReckoning DeadReckon(const RunLog& log, double wheel_radius_m, double half_track_m);
 
+// What a run did, by the same dead reckoning, for any log (a hand-driven one has no desired
+// trajectory to score against): duration, distance travelled (sum of |delta s|), net path and
+// heading change, peak |u1| and |u6|.
+struct MotionSummary {
+  double duration_s = 0, distance_m = 0, net_path_m = 0, heading_change_rad = 0;
+  double peak_speed_mps = 0, peak_yaw_rate_radps = 0;
+};
+MotionSummary SummarizeMotion(const RunLog& log, double wheel_radius_m, double half_track_m);
+
 // Scores against the log's desired columns, or, when the log has none, against `reference`
 // evaluated at the log's times. Throws std::invalid_argument when neither is available or the
 // geometry is not positive.

@@ -297,10 +297,11 @@ struct NotIdentifiable : std::runtime_error {
 FitResult EstimateEquationError(const std::vector<ConditionedRun>& runs, const RobotConfig& reference,
                                      const IdentifyConfig& config);
 
-// Validation by simulation: the plant (models/plant.hpp) under the run's logged DAC commands from
-// its logged initial state (wheel and swing angles at the first row, rates from the first
-// difference), without floor disturbance, so
-// the prediction is the model's alone. Fit per channel as MATLAB's `compare` computes it:
+// Validation by simulation: the plant (models/plant.hpp) under the run's logged DAC commands, or,
+// in a log without DAC columns (current-only logs, hand-driven robots), under its logged currents
+// (each row's current held for one period, as the plant's amplifier holds it), from its logged
+// initial state (wheel and swing angles at the first row, rates from the first difference),
+// without floor disturbance, so the prediction is the model's alone. Fit per channel as MATLAB's `compare` computes it:
 //   fit % = 100 (1 - ||y - y_hat|| / ||y - mean(y)||)
 // on the wheel angles and the swing angle (NaN where a channel is absent or constant).
 enum FitChannel { kFitWheelLeft = 0, kFitWheelRight = 1, kFitSwing = 2 };
@@ -308,6 +309,7 @@ inline constexpr const char* kFitChannelNames[3] = {"wheel_left_rad", "wheel_rig
 struct Simulation {
   std::vector<double> channel[3];  // simulated wheel left/right and swing angle at each log row
   double fit_percent[3] = {NAN, NAN, NAN};
+  bool driven_by_currents = false;  // the logged currents drove it (the log has no DAC columns)
 };
 double FitPercent(const std::vector<double>& measured, const std::vector<double>& simulated);
 // swing_offset_rad: the run's swing offset (logged less true angle): the simulation starts from

@@ -94,7 +94,7 @@ struct RunReport {
   int wheel_rows = 0, swing_rows = 0;               // rows the estimate uses (fitted runs)
   double swing_offset_rad = NAN, swing_offset_std_rad = NAN;  // NaN: none estimated
   bool validated = false;          // identified / nominal hold the simulations
-  Simulation identified, nominal;  // under the logged DAC input
+  Simulation identified, nominal;  // under the logged DAC input (or currents: see Simulation)
   Whiteness whiteness[3];          // fitted runs: wheel left, right, swing
 };
 

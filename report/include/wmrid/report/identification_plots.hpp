@@ -1,7 +1,7 @@
 // Figures of an identification (wmrid identify --report), built from plain vectors that
 // identification_report.hpp fills from a result: the equation-error residuals of a fitted run,
 // the output error's shooting residuals and innovations, and the simulation of a run under its
-// logged DAC input. Every vector is indexed by log row k (time k * period_s); NaN = no value.
+// logged DAC input (or the logged currents). Every vector is indexed by log row k (time k * period_s); NaN = no value.
 #pragma once
 
 #include <string>
@@ -35,6 +35,7 @@ struct SimulationPlot {
   bool held_out = false;
   double period_s = 0.1;
   int channels = 2;                      // 2 (wheels) or 3 (and the swing)
+  bool driven_by_currents = false;       // simulated under the logged currents (no DAC columns)
   std::vector<double> measured[3], identified[3], nominal[3];  // wheel left, right, swing [rad]
   double identified_fit_percent[3] = {0, 0, 0}, nominal_fit_percent[3] = {0, 0, 0};
 };
