@@ -20,3 +20,8 @@ wmrid_set_warnings(wmrid_bench_robot)
 add_executable(wmrid_bench_base_parameters bench_base_parameters.cpp)
 target_link_libraries(wmrid_bench_base_parameters PRIVATE wmrid::identification wmrid::datasets benchmark::benchmark)
 wmrid_set_warnings(wmrid_bench_base_parameters)
+# RMSE of both estimators over seeds against the Cramér–Rao bound.
+add_executable(wmrid_bench_efficiency bench_efficiency.cpp)
+target_link_libraries(wmrid_bench_efficiency PRIVATE wmrid::identification wmrid::control wmrid::datasets)
+target_include_directories(wmrid_bench_efficiency PRIVATE ${PROJECT_SOURCE_DIR}/tests/identification)
+wmrid_set_warnings(wmrid_bench_efficiency)
