@@ -4,8 +4,11 @@
 // (effective mass 1 %, yaw inertia 3 %) on three seeds of 30 s each. The samples are taken from
 // the simulator's states at 100 Hz with the currents held for each 0.1 s control period; speeds
 // carry white noise (1e-4 m/s, rad/s) and currents read-back noise (0.02 A); accelerations by
-// central differences, samples at an input switch left out. (A 10 Hz run log through the held-
-// input discretisation of DESIGN.md §9 is not done here.)
+// central differences, samples at an input switch left out. The acceleration form keeps the
+// differenced speeds' noise out of the regressor: in the force form it biased the mass by about
+// -0.25 % (4 sigma; -0.006 % with the speed noise removed). The mass error is therefore checked
+// against 3 of its sigma. The yaw inertia is not: on these samples it is +0.03 .. +0.1 % off at up
+// to 12 sigma (a bias of the 100 Hz sample form not traced; the 10 Hz log form is robot_identify's).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -102,6 +105,7 @@ TEST(RobotEquationError, TricycleRecoversItsTruth) {
     // M11 = m_D + 2 (m_w + I2w / r^2): base.body.mass_kg + 2 base.wheels...; yaw: base.body.yaw_inertia_kgm2.
     const double M11 = r.value[0] + 2 * r.value[2], M11_truth = truth_base.base[0].value + 2 * truth_base.base[2].value;
     EXPECT_NEAR(M11 / M11_truth, 1, 0.01);
+    EXPECT_LT(std::abs(r.value[0] - truth_base.base[0].value), 3 * r.std[0]);
     EXPECT_NEAR(r.value[1] / truth_base.base[1].value, 1, 0.03);
     EXPECT_NEAR(r.value[3] / truth_base.base[3].value, 1, 0.05);  // C_f
     // The massless rear wheels' combination is held; the others have a finite sigma, and the
