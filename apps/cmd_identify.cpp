@@ -9,10 +9,13 @@
 #include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/datasets/error.hpp"
 #include "wmrid/datasets/params_io.hpp"
+#include "wmrid/datasets/robot_description_write.hpp"
+#include "wmrid/datasets/robot_log.hpp"
 #include "wmrid/datasets/run_log.hpp"
 #include "wmrid/identification/json.hpp"
 #include "wmrid/identification/pipeline.hpp"
 #include "wmrid/identification/robot_config.hpp"
+#include "wmrid/identification/robot_identify.hpp"
 #include "wmrid/report/identification_report.hpp"
 
 namespace wmrid::app {
@@ -131,7 +134,35 @@ void PrintDerivedConfig(const IdentifyArgs& a) {
   }
 }
 
+// --robot: any described robot from its run logs (identification/robot_identify.hpp).
+void RunRobotIdentify(const IdentifyArgs& a) {
+  if (!a.params.empty() || !a.calibration.empty() || !a.report.empty() || a.method != "equation-error" || !a.current.empty())
+    throw BadArgument("--robot identifies from the description alone: --params, --calibration, --report, --method and --current are for CONCIC III's parameter files");
+  id::RobotIdentifyRequest rq;
+  rq.robot = ReadRobotDescription(a.robot);
+  rq.robot_source = a.robot;
+  const id::RobotIdentifyConfig derived = id::DeriveIdentifyConfig(rq.robot, a.robot);
+  if (a.config.empty()) rq.options.config = derived;
+  else rq.options = id::ReadRobotIdentifyConfig(a.config, derived);
+  const std::vector<std::string> logs = CollectLogs(a);
+  std::vector<NamedPath> inputs = {{"--robot", a.robot}, {"--config", a.config}};
+  for (const auto& l : logs) inputs.push_back({"--log", l});
+  for (const auto& h : a.hold_out) inputs.push_back({"--hold-out", h});
+  CheckOutputsAreNotInputs(inputs, {{"--out", a.out}}, {});
+  std::set<std::string> taken;
+  for (const auto& p : logs) rq.runs.push_back({UniqueName(p, &taken), ReadRobotLog(p, rq.robot, a.robot)});
+  for (const auto& p : a.hold_out) rq.hold_out.push_back({UniqueName(p, &taken), ReadRobotLog(p, rq.robot, a.robot)});
+  const id::RobotIdentifyResult r = id::IdentifyRobot(rq);
+  WriteRobotDescription(a.out, r.identified, id::IdentifiedDescriptionHeader(r));
+  nlohmann::ordered_json j = id::ToJson(r);
+  j["out"] = a.out;
+  if (a.json) PrintJson(j);
+  Say(a.json, id::TextReport(r) + "\nidentified description: " + a.out + "\n");
+}
+
 void RunIdentify(const IdentifyArgs& a) {
+  if (!a.robot.empty()) return RunRobotIdentify(a);
+  if (a.params.empty() || a.calibration.empty()) throw CLI::RequiredError("--params and --calibration (or --robot)");
   const IdentifyOutputs o = IdentifyAndWrite(a);
   if (a.json) {
     std::fputs(o.json_text.c_str(), stdout);
@@ -157,11 +188,9 @@ id::IdentifyResult IdentifyLogFolder(const std::string& params, const std::strin
 void AddIdentifyCommand(CLI::App& app) {
   auto args = std::make_shared<IdentifyArgs>();
   CLI::App* sub = app.add_subcommand("identify", "Identify inertial, tire-friction and load parameters from logged runs");
-  sub->add_option("--params", args->params, "nominal parameter file (YAML/JSON): start values and everything held")
-      ->required();
+  sub->add_option("--params", args->params, "nominal parameter file (YAML/JSON): start values and everything held");
   sub->add_option("--calibration", args->calibration,
-                  "calibration file (wmrid calibrate all): amplifier lines, no-load curves, torque constant")
-      ->required();
+                  "calibration file (wmrid calibrate all): amplifier lines, no-load curves, torque constant");
   sub->add_option("--log", args->logs, "run log to fit (repeatable)");
   sub->add_option("--log-dir", args->log_dir, "fit every *.csv run log in this folder (sorted by name)");
   sub->add_option("--hold-out", args->hold_out, "run log used for validation only (repeatable)");
@@ -176,7 +205,9 @@ void AddIdentifyCommand(CLI::App& app) {
   sub->add_flag("--validate", args->validate,
                 "simulate every run under its logged DAC input and report the fit % (--report implies it)");
   sub->add_flag("--json", args->json, "print the JSON summary on stdout (text goes to stderr)");
-  sub->add_option("--robot", args->robot, "robot description (datasets/robots/*.yaml) for --print-config");
+  sub->add_option("--robot", args->robot,
+                  "robot description (datasets/robots/*.yaml): identify it from its --log run logs (instead of "
+                  "--params/--calibration; --out is the identified description), or --print-config");
   // Added last: its callback runs after the options above have their values; CLI::Success ends the
   // command before the required options are checked.
   sub->add_flag_callback(

@@ -19,6 +19,7 @@ wmrid_layer(NAME datasets
     src/import_rosbag.cpp
     src/robot_description.cpp
     src/robot_log.cpp
+    src/robot_description_write.cpp
   DEPS wmrid::models nlohmann_json::nlohmann_json opencv_core)
 # Bags only: private, no public header needs them (Debian libsqlite3-dev, libzstd-dev, liblz4-dev).
 find_path(WMRID_SQLITE3_INCLUDE sqlite3.h REQUIRED)

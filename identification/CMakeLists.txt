@@ -39,6 +39,8 @@ wmrid_layer(NAME identification
     src/base_parameters.cpp
     src/robot_config.cpp
     src/robot_equation_error.cpp
+    src/robot_identify.cpp
+    src/robot_identify_config.cpp
   DEPS wmrid::identification_config wmrid::models wmrid::datasets nlohmann_json::nlohmann_json)
 target_link_libraries(wmrid_identification PRIVATE Ceres::ceres)
 # What the estimators share and tests check alone (not installed API): internal/wmrid/identification/

@@ -38,3 +38,12 @@ wmrid_test(test_gravity
   SOURCES
     test_gravity.cpp
   DEPS wmrid::identification wmrid::control wmrid::datasets)
+wmrid_test(test_robot_identify
+  SOURCES
+    test_robot_identify.cpp
+  DEPS wmrid::identification wmrid::control wmrid::datasets)
+wmrid_test(test_robot_identify_cli
+  SOURCES
+    test_robot_identify_cli.cpp
+  DEPS wmrid::control wmrid::datasets nlohmann_json::nlohmann_json wmrid::test_cli)
+add_dependencies(test_robot_identify_cli wmrid)

@@ -1,0 +1,131 @@
+// Identification of any described robot from its logs (robot_identify.hpp) on its own synthetic
+// runs (robot_runs.hpp: three 30 s runs of the truth description under a seeded excitation),
+// started from the shipped nominal description: the bands on two seed sets per robot
+// (effective mass 1 %, yaw inertia 3 %, C_f 5 %) and a finite sigma for every estimate, the
+// identified description written and read back. Whether the sigma is right is not claimed from two
+// seed sets: bench/bench_robot_identify.cpp's Monte Carlo measures sigma / spread and the coverage. The skid steer's logs are refused: its lateral
+// speed is not in its encoders. (The sigma's calibration over >= 50 seeds is bench/bench_robot_identify.)
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "robot_runs.hpp"
+#include "wmrid/datasets/error.hpp"
+#include "wmrid/datasets/robot_description_write.hpp"
+#include "wmrid/identification/robot_identify.hpp"
+
+namespace wmrid {
+namespace {
+
+struct Fixture {
+  RobotFile nominal, truth;
+  id::RobotIdentifyConfig config;
+  id::BaseParameterResult truth_base;
+};
+
+Fixture Load(const std::string& robot) {
+  Fixture f;
+  f.nominal = ReadRobotDescription(test::NominalPath(robot));
+  f.truth = ReadRobotDescription(test::TruthPath(robot));
+  f.config = id::DeriveIdentifyConfig(f.nominal, test::NominalPath(robot));
+  id::BaseParameterRequest rq;
+  rq.description = f.truth.model;
+  rq.own_tire = f.truth.own_tire;
+  f.truth_base = id::ComputeBaseParameters(rq);
+  return f;
+}
+
+id::RobotIdentifyRequest Request(const Fixture& f, std::uint64_t first_seed, int runs) {
+  id::RobotIdentifyRequest rq;
+  rq.robot = f.nominal;
+  rq.robot_source = test::NominalPath(f.nominal.robot);
+  rq.options.config = f.config;
+  for (int i = 0; i < runs; ++i) {
+    const std::uint64_t seed = first_seed + static_cast<std::uint64_t>(i);
+    rq.runs.push_back({"seed" + std::to_string(seed), test::SyntheticRun(f.truth, test::TruthPath(f.truth.robot), seed)});
+  }
+  return rq;
+}
+
+void CheckBands(const std::string& robot) {
+  const Fixture f = Load(robot);
+  ASSERT_EQ(f.truth_base.base.size(), f.config.base.base.size());
+  for (std::uint64_t first : {1u, 11u}) {
+    SCOPED_TRACE("seeds from " + std::to_string(first));
+    const id::RobotIdentifyResult r = id::IdentifyRobot(Request(f, first, 3));
+    ASSERT_EQ(r.estimates.size(), f.truth_base.base.size());
+    for (std::size_t i = 0; i < r.estimates.size(); ++i) {
+      const id::RobotEstimate& e = r.estimates[i];
+      const double truth = f.truth_base.base[static_cast<std::size_t>(f.config.estimated[i].base)].value;
+      std::printf("%s seeds %d-%d %-36s truth %-11.6g nominal %-11.6g identified %-11.6g std %-10.3g error %+.3f %% (%+.2f sigma)\n",
+                  robot.c_str(), static_cast<int>(first), static_cast<int>(first + 2), e.name.c_str(), truth, e.nominal,
+                  e.value, e.std, truth != 0 ? 100 * (e.value / truth - 1) : NAN, e.std > 0 ? (e.value - truth) / e.std : NAN);
+      if (!e.estimated) continue;
+      ASSERT_TRUE(std::isfinite(e.std) && e.std > 0) << e.name;
+      const double band = i == 0 ? 0.01 : i == 1 ? 0.03 : e.name == "tire.rolling_coefficient" ? 0.05 : 1.0;
+      EXPECT_LT(std::abs(e.value / truth - 1), band) << e.name;
+    }
+    EXPECT_EQ(r.estimates[0].name, "body.mass_kg");
+    EXPECT_EQ(r.estimates[1].name.find("yaw_inertia_kgm2") != std::string::npos, true);
+    for (const auto& run : r.runs) {
+      for (const auto& w : run.whiteness) EXPECT_LT(w.whitened_rms, 2.0);
+    }
+  }
+}
+
+TEST(RobotIdentify, TricycleRecoversItsTruth) { CheckBands("tricycle"); }
+TEST(RobotIdentify, OmniRecoversItsTruth) { CheckBands("omni"); }
+
+TEST(RobotIdentify, SkidSteerLateralSpeedIsNotInTheEncoders) {
+  const Fixture f = Load("skid_steer_4w");
+  try {
+    id::IdentifyRobot(Request(f, 1, 1));
+    FAIL() << "expected NoResult";
+  } catch (const id::NoResult& e) {
+    EXPECT_NE(std::string(e.what()).find("u2_lateral_mps"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RobotIdentify, IdentifiedDescriptionReadsBack) {
+  const Fixture f = Load("tricycle");
+  const id::RobotIdentifyResult r = id::IdentifyRobot(Request(f, 1, 2));
+  const std::string path = (std::filesystem::temp_directory_path() / "wmrid_identified_tricycle.yaml").string();
+  WriteRobotDescription(path, r.identified, "identified");
+  const RobotFile back = ReadRobotDescription(path);
+  EXPECT_DOUBLE_EQ(back.model.body.mass_kg, r.identified.model.body.mass_kg);
+  EXPECT_DOUBLE_EQ(back.model.body.yaw_inertia_kgm2, r.identified.model.body.yaw_inertia_kgm2);
+  EXPECT_DOUBLE_EQ(back.model.units[0].tire.rolling_coefficient, r.identified.model.units[0].tire.rolling_coefficient);
+  EXPECT_EQ(back.model.units.size(), f.nominal.model.units.size());
+  EXPECT_EQ(back.control.period_s, f.nominal.control.period_s);
+  EXPECT_NEAR(back.model.body.mass_kg, r.estimates[0].value, 1e-9);
+  std::filesystem::remove(path);
+}
+
+TEST(RobotIdentify, HoldOutIsValidated) {
+  const Fixture f = Load("tricycle");
+  id::RobotIdentifyRequest rq = Request(f, 1, 2);
+  rq.hold_out.push_back({"seed9", test::SyntheticRun(f.truth, test::TruthPath("tricycle"), 9)});
+  const id::RobotIdentifyResult r = id::IdentifyRobot(rq);
+  ASSERT_EQ(r.runs.size(), 3u);
+  const id::RobotRunReport& h = r.runs[2];
+  EXPECT_FALSE(h.used);
+  ASSERT_EQ(h.channels.size(), 2u);  // wheel_front_rad, steer_front_rad
+  for (std::size_t c = 0; c < h.channels.size(); ++c) {
+    std::printf("hold-out %s fit identified %.3f %% reference %.3f %%\n", h.channels[c].c_str(), h.fit_identified_percent[c],
+                h.fit_reference_percent[c]);
+    EXPECT_GT(h.fit_identified_percent[c], h.fit_reference_percent[c]) << h.channels[c];
+  }
+}
+
+TEST(RobotIdentify, LogOfAnotherRobotIsRefused) {
+  const Fixture tri = Load("tricycle");
+  const Fixture omni = Load("omni");
+  id::RobotIdentifyRequest rq = Request(tri, 1, 1);
+  rq.runs[0].log = test::SyntheticRun(omni.truth, test::TruthPath("omni"), 1);
+  EXPECT_THROW(id::IdentifyRobot(rq), InputError);
+}
+
+}  // namespace
+}  // namespace wmrid
