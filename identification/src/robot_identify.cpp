@@ -59,10 +59,10 @@ Whiteness Whitenesses(const std::vector<double>& whitened) {
   return w;
 }
 
-// Simulation of a log under its logged currents from its first row's angles and its first
-// interval's speeds; the encoder channels' fit % (FitPercent).
-std::vector<double> ValidationFit(const RobotFile& file, const robot::RobotDescription<double>& d, const RobotLog& log,
-                                  const robot::Vec4<double>& u0) {
+// The log `log` would have been under description `d`: the same currents held over the same
+// periods, from its first row's angles and `u0`, read through the encoders (quantized).
+RobotLog SimulateLoggedCurrents(const RobotFile& file, const robot::RobotDescription<double>& d, const RobotLog& log,
+                                const robot::Vec4<double>& u0) {
   const robot::RobotModel<double> model = robot::Assemble(d);
   const Encoders enc = FindEncoders(d, log);
   robot::RobotSimulator sim(model, file.sensors, file.control);
@@ -72,19 +72,32 @@ std::vector<double> ValidationFit(const RobotFile& file, const robot::RobotDescr
   if (d.load.present && !log.swing_rad.empty()) s.swing_rad = log.swing_rad[0];
   s.u = u0;
   sim.Reset(s);
+  RobotLog out = log;
+  out.path = log.path + " (simulated under the estimate)";
+  for (auto& [name, v] : out.wheel_rad) v.clear();
+  for (auto& [name, v] : out.steer_rad) v.clear();
+  out.swing_rad.clear();
   const std::size_t N = log.size();
-  std::vector<std::vector<double>> wheel(enc.wheel.size()), steer(enc.steer.size());
   for (std::size_t k = 0; k < N; ++k) {
-    for (std::size_t j = 0; j < enc.wheel.size(); ++j) wheel[j].push_back(sim.state().wheel_rad[static_cast<std::size_t>(enc.wheel_unit[j])]);
-    for (std::size_t j = 0; j < enc.steer.size(); ++j) steer[j].push_back(sim.state().steer_rad[static_cast<std::size_t>(enc.steer_unit[j])]);
+    const robot::SimMeasurement m = sim.Measure();
+    for (std::size_t j = 0; j < enc.wheel.size(); ++j) out.wheel_rad[j].second.push_back(m.wheel_rad[static_cast<std::size_t>(enc.wheel_unit[j])]);
+    for (std::size_t j = 0; j < enc.steer.size(); ++j) out.steer_rad[j].second.push_back(m.steer_rad[static_cast<std::size_t>(enc.steer_unit[j])]);
+    if (d.load.present && !log.swing_rad.empty()) out.swing_rad.push_back(m.swing_rad);
     if (k + 1 == N) break;
     robot::MotorInput<double> in;
-    for (std::size_t m = 0; m < log.current_A.size(); ++m) in.current_A[static_cast<Eigen::Index>(m)] = log.current_A[m].second[k];
+    for (std::size_t mo = 0; mo < log.current_A.size(); ++mo) in.current_A[static_cast<Eigen::Index>(mo)] = log.current_A[mo].second[k];
     sim.Advance(in, log.control_period_s);
   }
+  return out;
+}
+
+// The encoder channels' fit % (FitPercent) of the simulation under the logged currents.
+std::vector<double> ValidationFit(const RobotFile& file, const robot::RobotDescription<double>& d, const RobotLog& log,
+                                  const robot::Vec4<double>& u0) {
+  const RobotLog sim = SimulateLoggedCurrents(file, d, log, u0);
   std::vector<double> fit;
-  for (std::size_t j = 0; j < enc.wheel.size(); ++j) fit.push_back(FitPercent(*enc.wheel[j], wheel[j]));
-  for (std::size_t j = 0; j < enc.steer.size(); ++j) fit.push_back(FitPercent(*enc.steer[j], steer[j]));
+  for (std::size_t j = 0; j < log.wheel_rad.size(); ++j) fit.push_back(FitPercent(log.wheel_rad[j].second, sim.wheel_rad[j].second));
+  for (std::size_t j = 0; j < log.steer_rad.size(); ++j) fit.push_back(FitPercent(log.steer_rad[j].second, sim.steer_rad[j].second));
   return fit;
 }
 
@@ -244,6 +257,27 @@ RobotIdentifyResult IdentifyRobot(const RobotIdentifyRequest& rq) {
   out.rms_residual = fit.rms_residual;
   if (!fit.usable) throw NoResult("the equation-error solve did not converge to a usable solution");
 
+  // The discretisation's bias: the same estimator on the logs' currents simulated under the
+  // estimate, started there; beta_c = beta - (beta_sim - beta).
+  std::vector<double> beta = fit.value, bias(nb, 0.0);
+  if (st.discretisation_correction) {
+    const robot::RobotDescription<double> at = DescriptionFromBase(base, rq.robot.model, fit.value.data());
+    std::vector<NamedRobotRun> sims;
+    for (const NamedRobotRun& run : rq.runs)
+      sims.push_back({run.name, SimulateLoggedCurrents(rq.robot, at, run.log, FirstSpeeds(rq.robot, run, st))});
+    BaseParameterResult start = base;
+    for (std::size_t i = 0; i < nb; ++i) start.base[i].value = fit.value[i];
+    const ConditionedRobotRuns cs = ConditionRobotRuns(rq.robot, sims, st);
+    const RobotRowResult again = EstimateRobotRows(start, rq.robot.model, cs.problem, ro);
+    if (!again.usable) throw NoResult("the discretisation correction's fit on the simulated logs is not usable");
+    for (std::size_t i = 0; i < nb; ++i) {
+      bias[i] = again.value[i] - fit.value[i];
+      beta[i] = fit.value[i] - bias[i];
+    }
+    out.iterations += again.iterations;
+    out.time_s += again.time_s;
+  }
+
   // Estimates in the config's order.
   for (const EstimatedParameter& e : o.config.estimated) {
     const std::size_t i = static_cast<std::size_t>(e.base);
@@ -251,7 +285,8 @@ RobotIdentifyResult IdentifyRobot(const RobotIdentifyRequest& rq) {
     est.name = e.name;
     est.combines = base.base[i].expression;
     est.nominal = base.base[i].value;
-    est.value = fit.value[i];
+    est.value = beta[i];
+    est.discretisation_bias = bias[i];
     est.std = fit.std[i];
     est.estimated = !fit.held[i];
     out.estimates.push_back(est);
@@ -303,7 +338,7 @@ RobotIdentifyResult IdentifyRobot(const RobotIdentifyRequest& rq) {
   }
 
   out.identified = rq.robot;
-  out.identified.model = DescriptionFromBase(base, rq.robot.model, fit.value.data());
+  out.identified.model = DescriptionFromBase(base, rq.robot.model, beta.data());
 
   // Hold-out runs: the simulation under their logged currents.
   std::vector<std::string> poor;
@@ -342,7 +377,8 @@ nlohmann::ordered_json ToJson(const RobotIdentifyResult& r) {
   j["config"] = r.config_source;
   nlohmann::ordered_json p = nlohmann::ordered_json::object();
   for (const RobotEstimate& e : r.estimates) {
-    p[e.name] = {{"value", e.value}, {"std", e.std}, {"nominal", e.nominal}, {"combines", e.combines}, {"estimated", e.estimated}};
+    p[e.name] = {{"value", e.value}, {"std", e.std}, {"nominal", e.nominal}, {"combines", e.combines}, {"estimated", e.estimated},
+                 {"discretisation_correction", -e.discretisation_bias}};
   }
   j["parameters"] = p;
   nlohmann::ordered_json fit = nlohmann::ordered_json::object();

@@ -49,12 +49,14 @@ RobotIdentifyOptions ReadRobotIdentifyConfig(const std::string& path, const Robo
   const cv::FileNode root = fs.root();
   if (root.isNone() || root.empty()) return o;
   rd.Keys(root, "", {"description", "parameters", "difference_span", "min_contact_speed_mps", "ar_order", "hac_lags",
-                     "identifiability", "adequacy"});
+                     "identifiability", "adequacy", "discretisation_correction"});
   RobotIdentifySettings& s = o.settings;
   if (!root["parameters"].isNone()) ReadParameterList(rd, root["parameters"], derived, &o.fixed);
   if (!root["difference_span"].isNone()) s.difference_span = rd.Int(root["difference_span"], "difference_span", 1, 20);
   if (!root["min_contact_speed_mps"].isNone()) s.min_contact_speed_mps = rd.Num(root["min_contact_speed_mps"], "min_contact_speed_mps");
   if (s.min_contact_speed_mps < 0) rd.Fail("min_contact_speed_mps", "must be >= 0");
+  if (!root["discretisation_correction"].isNone())
+    s.discretisation_correction = rd.OneOf(root["discretisation_correction"], "discretisation_correction", {"simulation", "none"}) == "simulation";
   if (!root["ar_order"].isNone()) s.ar_order = rd.Int(root["ar_order"], "ar_order", 0, 20);
   if (!root["hac_lags"].isNone()) s.hac_lags = rd.Int(root["hac_lags"], "hac_lags", 0, 1000);
   if (!root["identifiability"].isNone()) {

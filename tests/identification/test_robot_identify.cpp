@@ -1,9 +1,10 @@
 // Identification of any described robot from its logs (robot_identify.hpp) on its own synthetic
 // runs (robot_runs.hpp: three 30 s runs of the truth description under a seeded excitation),
 // started from the shipped nominal description: the bands on two seed sets per robot
-// (effective mass 1 %, yaw inertia 3 %, C_f 5 %) and a finite sigma for every estimate, the
-// identified description written and read back. Whether the sigma is right is not claimed from two
-// seed sets: bench/bench_robot_identify.cpp's Monte Carlo measures sigma / spread and the coverage. The skid steer's logs are refused: its lateral
+// (effective mass 1 %, yaw inertia 3 %, C_f 5 %) and every estimate within 3 of its sigma on these
+// fixed seeds, the identified description written and read back. Whether the sigma is right is
+// not claimed from two seed sets: bench/bench_robot_identify.cpp's Monte Carlo measures sigma /
+// spread and the coverage. The skid steer's logs are refused: its lateral
 // speed is not in its encoders. (The sigma's calibration over >= 50 seeds is bench/bench_robot_identify.)
 #include <gtest/gtest.h>
 
@@ -64,6 +65,7 @@ void CheckBands(const std::string& robot) {
                   e.value, e.std, truth != 0 ? 100 * (e.value / truth - 1) : NAN, e.std > 0 ? (e.value - truth) / e.std : NAN);
       if (!e.estimated) continue;
       ASSERT_TRUE(std::isfinite(e.std) && e.std > 0) << e.name;
+      EXPECT_LT(std::abs(e.value - truth), 3 * e.std) << e.name;  // these fixed seeds: within 0.9 sigma
       const double band = i == 0 ? 0.01 : i == 1 ? 0.03 : e.name == "tire.rolling_coefficient" ? 0.05 : 1.0;
       EXPECT_LT(std::abs(e.value / truth - 1), band) << e.name;
     }

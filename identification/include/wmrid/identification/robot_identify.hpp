@@ -22,6 +22,14 @@
 // whose window has a steer motor reversing (skip_steer_reversals): its no-load current changes sign
 // inside an interval, where the interval's mean rate does not give the mean no-load current.
 //
+// Discretisation correction (discretisation_correction, on by default). The stencil's averages of
+// the nonlinear terms (speed products, the no-load curves, the steer-dependent rate maps) are
+// evaluated at interval means, which leaves a bias of the order of the noise's sigma on 30 s runs
+// (the tricycle's yaw inertia +0.07 %, about 1.6 sigma, over 50 seed sets). It is estimated by the
+// same estimator on the logs simulated under the estimate (each run's logged currents held over its
+// periods from its logged first angles, read through the encoders), started at the estimate:
+// beta_c = beta - (beta_sim - beta). The sigma is the fit's (beta_sim follows beta one to one).
+//
 // Currents: the logged current_<motor>_A columns (the amplifier's output), with the motors' K_t and
 // no-load curves held at the description (the calibration's: `wmrid calibrate all`).
 //
@@ -52,6 +60,7 @@ struct RobotIdentifySettings {
   int difference_span = 3;              // s (see the header)
   double min_contact_speed_mps = 0.02;  // rows with a slower wheel in their window are left out
   bool skip_steer_reversals = true;     // rows whose window has a steer motor reversing are left out
+  bool discretisation_correction = true;  // see the header
   int ar_order = 2;
   int hac_lags = 12;
   int max_iterations = 50;
@@ -109,6 +118,7 @@ struct RobotEstimate {
   std::string combines;      // the physical parameters it stands for
   double nominal = 0;        // the description's value
   double value = 0, std = 0;
+  double discretisation_bias = 0;  // subtracted from the fit's value (see the header)
   bool estimated = true;     // false: held (massless wheels' combination, or status: fixed)
 };
 
