@@ -60,7 +60,7 @@ std::string UniqueName(const std::string& path, std::set<std::string>* taken) {
 
 // Outputs must be writable before any work is done (and nothing is written on error).
 void CheckOutputs(const IdentifyArgs& a, const std::vector<std::string>& logs) {
-  std::vector<NamedPath> inputs = {{"--params", a.params}, {"--calibration", a.calibration}, {"--config", a.config}};
+  std::vector<NamedPath> inputs = {{"--params", a.params}, {"--calibration", a.calibration}, {"--config", a.config}, {"--robot", a.robot}};
   for (const auto& l : logs) inputs.push_back({"--log", l});
   for (const auto& h : a.hold_out) inputs.push_back({"--hold-out", h});
   std::vector<NamedPath> folders;
@@ -138,25 +138,17 @@ void PrintDerivedConfig(const IdentifyArgs& a) {
 void RunRobotIdentify(const IdentifyArgs& a) {
   if (!a.params.empty() || !a.calibration.empty() || !a.report.empty() || a.method != "equation-error" || !a.current.empty())
     throw BadArgument("--robot identifies from the description alone: --params, --calibration, --report, --method and --current are for CONCIC III's parameter files");
-  id::RobotIdentifyRequest rq;
-  rq.robot = ReadRobotDescription(a.robot);
-  rq.robot_source = a.robot;
+  id::RobotIdentifyRequest rq{ReadRobotDescription(a.robot), a.robot, {}, {}, {}};
   const id::RobotIdentifyConfig derived = id::DeriveIdentifyConfig(rq.robot, a.robot);
-  if (a.config.empty()) rq.options.config = derived;
-  else rq.options = id::ReadRobotIdentifyConfig(a.config, derived);
+  rq.options = a.config.empty() ? id::RobotIdentifyOptions{derived, {}, {}, "default config"} : id::ReadRobotIdentifyConfig(a.config, derived);
   const std::vector<std::string> logs = CollectLogs(a);
-  std::vector<NamedPath> inputs = {{"--robot", a.robot}, {"--config", a.config}};
-  for (const auto& l : logs) inputs.push_back({"--log", l});
-  for (const auto& h : a.hold_out) inputs.push_back({"--hold-out", h});
-  CheckOutputsAreNotInputs(inputs, {{"--out", a.out}}, {});
+  CheckOutputs(a, logs);
   std::set<std::string> taken;
   for (const auto& p : logs) rq.runs.push_back({UniqueName(p, &taken), ReadRobotLog(p, rq.robot, a.robot)});
   for (const auto& p : a.hold_out) rq.hold_out.push_back({UniqueName(p, &taken), ReadRobotLog(p, rq.robot, a.robot)});
   const id::RobotIdentifyResult r = id::IdentifyRobot(rq);
   WriteRobotDescription(a.out, r.identified, id::IdentifiedDescriptionHeader(r));
-  nlohmann::ordered_json j = id::ToJson(r);
-  j["out"] = a.out;
-  if (a.json) PrintJson(j);
+  if (a.json) PrintJson(id::ToJson(r));
   Say(a.json, id::TextReport(r) + "\nidentified description: " + a.out + "\n");
 }
 
