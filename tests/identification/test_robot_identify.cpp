@@ -131,3 +131,37 @@ TEST(RobotIdentify, LogOfAnotherRobotIsRefused) {
 
 }  // namespace
 }  // namespace wmrid
+
+namespace wmrid {
+namespace {
+
+// A --config in --print-config's layout: a parameter held at the description, the settings read.
+TEST(RobotIdentify, ConfigHoldsAParameter) {
+  const Fixture f = Load("tricycle");
+  const std::string path = (std::filesystem::temp_directory_path() / "wmrid_robot_identify_config.yaml").string();
+  {
+    std::FILE* out = std::fopen(path.c_str(), "w");
+    ASSERT_NE(out, nullptr);
+    std::fputs("%YAML:1.0\n---\nparameters:\n  - { name: \"tire.speed_coefficient_s_per_m\", status: fixed }\n"
+               "difference_span: 2\ndiscretisation_correction: none\n",
+               out);
+    std::fclose(out);
+  }
+  id::RobotIdentifyRequest rq = Request(f, 1, 2);
+  rq.options = id::ReadRobotIdentifyConfig(path, f.config);
+  std::filesystem::remove(path);
+  EXPECT_EQ(rq.options.settings.difference_span, 2);
+  EXPECT_FALSE(rq.options.settings.discretisation_correction);
+  ASSERT_EQ(rq.options.fixed.size(), 1u);
+  const id::RobotIdentifyResult r = id::IdentifyRobot(rq);
+  for (const auto& e : r.estimates) {
+    if (e.name != "tire.speed_coefficient_s_per_m") continue;
+    EXPECT_FALSE(e.estimated);
+    EXPECT_EQ(e.value, e.nominal);
+    EXPECT_EQ(e.discretisation_bias, 0);
+  }
+  EXPECT_EQ(r.identified.model.units[0].tire.speed_coefficient_s_per_m, f.nominal.model.units[0].tire.speed_coefficient_s_per_m);
+}
+
+}  // namespace
+}  // namespace wmrid

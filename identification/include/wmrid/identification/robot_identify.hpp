@@ -82,7 +82,8 @@ struct RobotIdentifyOptions {
 
 // Reads a config file in the layout of `wmrid identify --print-config --robot` (parameters: a list
 // of {name, status: free | fixed}; optional difference_span, min_contact_speed_mps, ar_order,
-// hac_lags, identifiability.{max_relative_std, weak_relative_std}, adequacy.{max_whitened_rms,
+// hac_lags, discretisation_correction: simulation | none, identifiability.{max_relative_std,
+// weak_relative_std}, adequacy.{max_whitened_rms,
 // max_lag1_autocorrelation, min_validation_fit_percent, on_failure: error | warn}). InputError
 // naming the file and the key for a name that is not a parameter of the description (e.g.
 // parameters[2].name), a bad status or value, an unknown key.
