@@ -78,6 +78,7 @@ id::IdentifyRequest ReadRequest(const IdentifyArgs& a) {
   id::IdentifyRequest rq;
   rq.reference = ReadParams(a.params);
   ApplyParamOverlay(a.calibration, rq.reference);
+  rq.calibration = id::ReadCalibrationCovariance(a.calibration);
   rq.config = a.config.empty() ? id::DefaultConfig() : id::ReadIdentifyConfig(a.config);
   if (!a.current.empty()) rq.config.current = a.current == "dac" ? id::CurrentSource::kDac : id::CurrentSource::kReadback;
   rq.config_name = a.config.empty() ? "default config" : a.config;

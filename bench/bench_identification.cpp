@@ -11,8 +11,12 @@
 //       Ceres' total and linear-solver seconds summed over the solves, iterations, final cost
 //       (equal for all four: the same problem).
 //   ./build/bench/wmrid_bench_identification --long-spread ROWS [--pieces K] [--long-period P] [--config C]
-//     a long synthetic log fitted whole (estimate against the truth in its sigma) and in K pieces
-//     (their spread against their reported sigma): LongSpreadMain.
+//       [--calibration cal.yaml]
+//     a long synthetic log fitted whole (estimate against the truth in its sigma: total, the fit's
+//     and the calibration's part, z in the total and in the fit's sigma) and in K pieces (their
+//     spread against their fit sigma: they share one calibration): LongSpreadMain. Without
+//     --calibration the drives are as the plant has them; with it, as the bench calibrated them,
+//     and sigma includes the calibration's covariance.
 //   ./build/bench/wmrid_bench_identification --seeds 50 [--method output-error]
 //     (optionally --config C) seed spread: reported sigma against the spread of the estimates, 95 % coverage of the truth;
 //     with output-error also the equation error's and the two methods' agreement within their combined sigma.
@@ -125,23 +129,7 @@ BENCHMARK(BM_OutputErrorShipped)->DenseRange(0, 3)->Unit(benchmark::kSecond)->It
 // against the truth in its own sigma (a bias that grows with the length shows as a z growing
 // like sqrt(ROWS)), and the pieces' spread against their reported sigma (sigma / spread near 1
 // when the covariance is right).
-wmrid::RunLog SinesLog(const wmrid::RobotConfig& plant, int rows, std::uint64_t seed) {
-  const double T = plant.control.period_s;
-  std::vector<double> vl(static_cast<std::size_t>(rows)), vr(static_cast<std::size_t>(rows));
-  for (int k = 0; k < rows; ++k) {
-    const double t = T * k;
-    const double forward = 4.0 * std::sin(2 * M_PI * t / 23.0) + 1.5 * std::sin(2 * M_PI * t / 5.3);
-    const double turn = 2.5 * std::sin(2 * M_PI * t / 7.7) + 1.0 * std::sin(2 * M_PI * t / 2.9);
-    vl[static_cast<std::size_t>(k)] = forward - turn;
-    vr[static_cast<std::size_t>(k)] = forward + turn;
-  }
-  wmrid::ReplayController ctrl(vl, vr);
-  wmrid::RunOptions o;
-  o.seed = seed;
-  o.samples = rows;
-  o.trajectory = "bench-sines";
-  return wmrid::RunClosedLoop(plant, ctrl, o).log;
-}
+using wmrid::test::SinesLog;
 
 // One hour at 100 Hz on the truth plant (no load): two sums of sines on the DAC, so that forward
 // motion and yaw are both excited; made once, shorter lengths are its first rows.
@@ -225,9 +213,20 @@ int LongSpreadMain(int rows, int pieces, double period_s) {
   const auto t1 = std::chrono::steady_clock::now();
   std::printf("long log: %d rows at %g s (%.0f s simulated in %.1f s)\n", rows, period_s, rows * period_s,
               std::chrono::duration<double>(t1 - t0).count());
+  // The calibration's covariance (its file's covariance section) goes into sigma as in wmrid
+  // identify, unless the config ignores it.
+  const wmrid::id::CalibrationCovariance cal =
+      g_calibration.empty() ? wmrid::id::CalibrationCovariance{} : wmrid::id::ReadCalibrationCovariance(g_calibration);
+  const bool include = cfg.calibration_covariance && !cal.empty();
   auto fit = [&](const wmrid::RunLog& l) {
-    return wmrid::id::EstimateEquationError(wmrid::id::ConditionRuns({l}, ref, cfg), ref, cfg);
+    const std::vector<wmrid::RunLog> logs{l};
+    const auto runs = wmrid::id::ConditionRuns(logs, ref, cfg);
+    return include ? wmrid::id::EstimateEquationError(runs, ref, cfg, wmrid::id::CalibrationInput{cal, &logs})
+                   : wmrid::id::EstimateEquationError(runs, ref, cfg);
   };
+  std::printf("sigma: %s\n", include ? "the fit's and the calibration's (S Sigma_c S')"
+                                      : cal.empty() ? "the fit's alone (no calibration covariance given)"
+                                                    : "the fit's alone (calibration_covariance: ignore)");
   auto estimated = [](const wmrid::id::FitResult& r) {
     std::map<std::string, Estimate> out;
     for (const auto* list : {&r.parameters, &r.base})
@@ -246,20 +245,24 @@ int LongSpreadMain(int rows, int pieces, double period_s) {
         auto& row = spread[name];
         row.name = name;
         row.truth = wmrid::test::TruthValue(plant, name);
+        // The pieces share one calibration: their spread is the fit's, against the fit's sigma.
+        const double sd = std::isfinite(e.std_fit) ? e.std_fit : e.std;
         row.values.push_back(e.value);
-        row.stds.push_back(e.std);
-        row.covered += std::abs(e.value - row.truth) <= 1.96 * e.std;
+        row.stds.push_back(sd);
+        row.covered += std::abs(e.value - row.truth) <= 1.96 * sd;
         ++row.seeds;
       }
     } catch (const wmrid::id::NotIdentifiable& e) {
       std::printf("piece %d: %s\n", k, e.what());
     }
   }
-  std::printf("%-34s %11s %11s %9s %8s | %5s %11s %9s %9s %7s %6s\n", "parameter", "truth", "whole", "sigma", "z",
-              "pieces", "mean", "spread", "rms sigma", "ratio", "cover");
+  std::printf("%-34s %11s %11s %9s %9s %9s %8s %8s | %5s %11s %9s %9s %7s %6s\n", "parameter", "truth", "whole",
+              "sigma", "sig_fit", "sig_cal", "z", "z_fit", "pieces", "mean", "spread", "rms sigma", "ratio", "cover");
   for (const auto& [name, e] : whole) {
     const double truth = wmrid::test::TruthValue(plant, name);
-    std::printf("%-34s %11.6g %11.6g %9.3g %+8.2f |", name.c_str(), truth, e.value, e.std, (e.value - truth) / e.std);
+    const double sd_fit = std::isfinite(e.std_fit) ? e.std_fit : e.std;
+    std::printf("%-34s %11.6g %11.6g %9.3g %9.3g %9.3g %+8.2f %+8.2f |", name.c_str(), truth, e.value, e.std, sd_fit,
+                e.std_calibration, (e.value - truth) / e.std, (e.value - truth) / sd_fit);
     const auto it = spread.find(name);
     if (it != spread.end() && it->second.values.size() > 1) {
       const auto& r = it->second;

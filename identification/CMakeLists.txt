@@ -33,6 +33,8 @@ wmrid_layer(NAME identification
     src/output_error_segment_jet.cpp
     src/shooting_segments.cpp
     src/validation.cpp
+    src/calibration_covariance.cpp
+    src/calibration_sensitivity.cpp
     src/pipeline.cpp
     src/json.cpp
     src/text_report.cpp

@@ -1,11 +1,13 @@
 #include "wmrid/calibration/calibrate.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 
 #include "wmrid/calibration/format.hpp"
+#include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/datasets/error.hpp"
 
 namespace wmrid::calibration {
@@ -313,9 +315,17 @@ std::string FormatText(const CalibrateResult& r) {
 }
 
 void WriteCalibration(const std::string& path, const CalibrateResult& r) {
-  std::vector<std::string> keys = r.output.keys;
-  keys.push_back("description");
-  WriteParams(path, r.output.config, &r.output.std, &keys);
+  const auto dot = path.find_last_of('.');
+  std::string ext = dot == std::string::npos ? "" : path.substr(dot + 1);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  // FormatParams rejects an unknown extension; the path's own check (WriteParams') names the file.
+  if (ext != "yaml" && ext != "yml" && ext != "json") {
+    std::vector<std::string> keys = r.output.keys;
+    keys.push_back("description");
+    WriteParams(path, r.output.config, &r.output.std, &keys);
+    return;
+  }
+  WriteFileAtomic(path, FormatCalibration(r.output, ext));
 }
 
 }  // namespace wmrid::calibration

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "wmrid/datasets/csv.hpp"
+
 namespace wmrid::calibration {
 namespace {
 
@@ -16,6 +18,22 @@ void Put(CalibrationOutput* out, const std::string& key, double* field, const st
   out->std.std[key] = std;
 }
 
+// Element names of a key with `count` coefficients: the key itself, or key[0] .. key[count-1].
+std::vector<std::string> ElementNames(const std::string& key, std::size_t count) {
+  if (count == 1) return {key};
+  std::vector<std::string> names;
+  for (std::size_t k = 0; k < count; ++k) names.push_back(key + "[" + std::to_string(k) + "]");
+  return names;
+}
+
+void PutCovariance(CalibrationOutput* out, std::vector<std::string> names, const Eigen::MatrixXd& covariance) {
+  if (covariance.rows() != static_cast<Eigen::Index>(names.size()) || covariance.cols() != covariance.rows())
+    throw std::invalid_argument("the covariance of '" + names.front() + "' does not match its coefficients");
+  out->covariance.push_back({std::move(names), covariance});
+}
+
+std::string Quoted(const std::string& s) { return "\"" + s + "\""; }
+
 DriveParams<double>& Drive(Side side, CalibrationOutput* out) {
   return side == Side::kLeft ? out->config.physical.left : out->config.physical.right;
 }
@@ -28,6 +46,7 @@ void AddAmplifier(Side side, const AmplifierFit& fit, CalibrationOutput* out) {
   const FitResult& f = fit.line.fit;
   Put(out, p + "gain_A_per_V", &d.amplifier_gain_A_per_V, {f.coef[1]}, {f.std[1]});
   Put(out, p + "offset_A", &d.amplifier_offset_A, {f.coef[0]}, {f.std[0]});
+  PutCovariance(out, {p + "offset_A", p + "gain_A_per_V"}, f.covariance);
   if (fit.clamp_positive_A && fit.clamp_negative_A && fit.clamp_std_A) {
     const double peak = 0.5 * (*fit.clamp_positive_A - *fit.clamp_negative_A);
     Put(out, p + "peak_current_A", &d.peak_current_A, {peak}, {*fit.clamp_std_A});
@@ -37,10 +56,46 @@ void AddAmplifier(Side side, const AmplifierFit& fit, CalibrationOutput* out) {
 void AddNoload(Side side, const NoloadFit& fit, CalibrationOutput* out) {
   const std::string p = std::string("drive.") + SideName(side) + ".";
   DriveParams<double>& d = Drive(side, out);
-  if (fit.forward) Put(out, p + "noload_current_A.forward", d.noload_forward_A.data(), fit.forward->fit.coef, fit.forward->fit.std);
-  if (fit.reverse) Put(out, p + "noload_current_A.reverse", d.noload_reverse_A.data(), fit.reverse->fit.coef, fit.reverse->fit.std);
-  Put(out, p + "torque_constant_Nm_per_A", &d.torque_constant_Nm_per_A, {fit.torque_constant.coef[0]},
-      {fit.torque_constant.std[0]});
+  for (const auto* dir : {&fit.forward, &fit.reverse}) {
+    if (!*dir) continue;
+    const bool forward = dir == &fit.forward;
+    const std::string key = p + "noload_current_A." + (forward ? "forward" : "reverse");
+    const FitResult& f = (*dir)->fit;
+    Put(out, key, forward ? d.noload_forward_A.data() : d.noload_reverse_A.data(), f.coef, f.std);
+    PutCovariance(out, ElementNames(key, f.coef.size()), f.covariance);
+  }
+  const FitResult& kt = fit.torque_constant;
+  Put(out, p + "torque_constant_Nm_per_A", &d.torque_constant_Nm_per_A, {kt.coef[0]}, {kt.std[0]});
+  PutCovariance(out, {p + "torque_constant_Nm_per_A"}, kt.covariance);
+}
+
+std::string FormatCalibration(const CalibrationOutput& output, const std::string& ext) {
+  std::vector<std::string> keys = output.keys;
+  keys.push_back("description");
+  std::string text = FormatParams(output.config, ext, &output.std, &keys);
+  if (output.covariance.empty()) return text;
+  const bool json = ext == "json" || ext == ".json" || ext == "JSON" || ext == ".JSON";
+  std::string blocks;
+  for (std::size_t b = 0; b < output.covariance.size(); ++b) {
+    const CovarianceBlock& c = output.covariance[b];
+    std::string names, matrix;
+    for (std::size_t i = 0; i < c.names.size(); ++i) names += (i ? ", " : "") + Quoted(c.names[i]);
+    for (Eigen::Index i = 0; i < c.covariance.rows(); ++i)
+      for (Eigen::Index j = 0; j < c.covariance.cols(); ++j)
+        matrix += (i || j ? ", " : "") + FormatNumber(c.covariance(i, j));
+    if (json) {
+      blocks += std::string(b ? ",\n" : "") + "    {\"names\": [" + names + "], \"matrix\": [" + matrix + "]}";
+    } else {
+      blocks += "  - names: [" + names + "]\n    matrix: [" + matrix + "]\n";
+    }
+  }
+  if (!json) return text + "covariance:\n" + blocks;
+  // The JSON object's closing brace is its last non-blank character.
+  const auto close = text.find_last_of('}');
+  if (close == std::string::npos) throw std::logic_error("FormatCalibration: no JSON object");
+  std::size_t end = close;
+  while (end > 0 && (text[end - 1] == '\n' || text[end - 1] == ' ')) --end;
+  return text.substr(0, end) + ",\n  \"covariance\": [\n" + blocks + "\n  ]\n}\n";
 }
 
 }  // namespace wmrid::calibration

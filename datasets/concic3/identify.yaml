@@ -41,6 +41,10 @@ noise: { ar_order: 2, hac_lags: 12, swing_covariance: quantization }
 # per_run: a constant offset of each run's logged swing angle (the encoder's zero; the floor
 # quantization, half a count low) estimated beside the parameters | none: the logged angle is the angle
 swing_offset: per_run
+# include: the calibration file's covariance of the drive constants goes into sigma (std = hypot of
+# the fit's and the calibration's part, S Sigma_c S' with S the estimates' sensitivity to them;
+# a calibration without one is warned: calibration_covariance_missing) | ignore: the fit's sigma alone
+calibration_covariance: include
 # none | huber | cauchy (scale in whitened units)
 robust_loss: { type: none, scale: 3.0 }
 identifiability: { max_relative_std: 0.10, weak_relative_std: 0.03 }

@@ -22,6 +22,9 @@ constexpr const char* kLoadPresent = "load.present";
 // Optional in every file (default standard gravity), written only when it is not the default.
 constexpr const char* kSiteGravity = "site.gravity_mps2";
 constexpr const char* kStd = "std";
+// A calibration file's covariance of its fits (calibration_output.hpp), read by identification's
+// ReadCalibrationCovariance; a parameter reader passes over it.
+constexpr const char* kCovariance = "covariance";
 
 std::string Lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -124,6 +127,7 @@ void Walk(const std::string& path, const cv::FileNode& map, const std::string& p
     const std::string full = prefix.empty() ? name : prefix + "." + name;
     const std::string shown = shown_prefix + full;
     if (!seen.insert(name).second) throw InputError(path, 0, 0, shown, "duplicate key");
+    if (top && name == kCovariance) continue;
     if (top && name == kStd) {
       if (!child.isMap()) throw InputError(path, 0, 0, shown, "expected a map, got " + TypeName(child));
       const Schema& s = GetSchema();

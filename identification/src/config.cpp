@@ -77,6 +77,9 @@ void ReadParameters(const StructuredReader& rd, const cv::FileNode& ps, Identify
 void ReadChoices(const StructuredReader& rd, const cv::FileNode& root, IdentifyConfig* c) {
   if (!root["swing_offset"].isNone())
     c->swing_offset = rd.OneOf(root["swing_offset"], "swing_offset", {"per_run", "none"}) == "per_run";
+  if (!root["calibration_covariance"].isNone())
+    c->calibration_covariance =
+        rd.OneOf(root["calibration_covariance"], "calibration_covariance", {"include", "ignore"}) == "include";
   if (!root["distribution"].isNone())
     c->distribution = rd.OneOf(root["distribution"], "distribution", {"scale", "body"}) == "scale" ? Distribution::kScale
                                                                                                : Distribution::kBody;
@@ -190,7 +193,7 @@ IdentifyConfig ReadIdentifyConfig(const std::string& path) {
   if (root.isNone() || root.empty()) return c;
   rd.Keys(root, "", {"parameters", "distribution", "current", "robust_loss", "noise", "min_contact_speed_mps",
                      "identifiability", "chunk_samples", "wheel_difference_span", "residual_form", "instruments", "solver", "output_error", "description",
-                     "swing_offset", "adequacy"});
+                     "swing_offset", "adequacy", "calibration_covariance"});
   if (!root["parameters"].isNone()) ReadParameters(rd, root["parameters"], &c);
   ReadChoices(rd, root, &c);
   ReadNoiseAndRows(rd, root, &c);

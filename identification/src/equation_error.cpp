@@ -249,8 +249,10 @@ FitResult AssembleFit(const std::vector<ConditionedRun>& runs, const RobotConfig
 
 // Passes: least squares with its identifiability loop, then the instrumental variables; a
 // parameter the instruments leave undetermined is fixed and the whole fit repeated.
-FitResult EstimateEquationError(const std::vector<ConditionedRun>& runs, const RobotConfig& reference,
-                                const IdentifyConfig& config) {
+namespace {
+
+FitResult EstimateWith(const std::vector<ConditionedRun>& runs, const RobotConfig& reference, const IdentifyConfig& config,
+                   const CalibrationInput* calibration) {
   const auto t0 = std::chrono::steady_clock::now();
   ee::FitState st = ee::StartFit(runs, reference, config);
   if (config.ar_order > 0) ee::FitNoiseModel(runs, config, &st);
@@ -260,6 +262,8 @@ FitResult EstimateEquationError(const std::vector<ConditionedRun>& runs, const R
   const bool use_instruments = config.instruments == Instruments::kReference && (any_reference || any_swing);
   for (int pass = 0;; ++pass) {
     st.bound_note.clear();
+    st.chord_instruments = ceres::CRSMatrix();
+    st.chord_gain_inverse.resize(0, 0);
     ee::SolveLeastSquares(runs, by_reference, config, &st);
     ee::RespectLoadMassBound(runs, config, &st);
     ee::LeastSquaresCovariance(config, &st);
@@ -271,8 +275,24 @@ FitResult EstimateEquationError(const std::vector<ConditionedRun>& runs, const R
     if (pass > 10) throw NotIdentifiable("identifiability analysis did not settle");
   }
   FitResult res = ee::AssembleFit(runs, reference, config, st);
+  if (calibration && !calibration->covariance.empty()) {
+    const Eigen::MatrixXd S = ee::CalibrationSensitivity(runs, *calibration, reference, config, st);
+    AddCalibrationCovariance(S, calibration->covariance, reference, config, &res);
+  }
   res.solver.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
+}
+
+}  // namespace
+
+FitResult EstimateEquationError(const std::vector<ConditionedRun>& runs, const RobotConfig& reference,
+                                const IdentifyConfig& config) {
+  return EstimateWith(runs, reference, config, nullptr);
+}
+
+FitResult EstimateEquationError(const std::vector<ConditionedRun>& runs, const RobotConfig& reference,
+                                const IdentifyConfig& config, const CalibrationInput& calibration) {
+  return EstimateWith(runs, reference, config, &calibration);
 }
 
 }  // namespace wmrid::id

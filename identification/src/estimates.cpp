@@ -137,6 +137,61 @@ void AssembleEstimates(const ParamTable& table, const std::vector<double>& x, co
     }
 }
 
+}  // namespace wmrid::id::detail
+
+namespace wmrid::id {
+
+void AddCalibrationCovariance(const Eigen::MatrixXd& S, const CalibrationCovariance& cal, const RobotConfig& reference,
+                              const IdentifyConfig& config, FitResult* fit) {
+  const auto n = static_cast<Eigen::Index>(fit->estimated_names.size());
+  const auto m = static_cast<Eigen::Index>(cal.names.size());
+  if (S.rows() != n || S.cols() != m || cal.covariance.rows() != m || fit->covariance.rows() != n)
+    throw std::invalid_argument("AddCalibrationCovariance: the sensitivity, the calibration and the fit differ in size");
+  // The fit's table: the config's, with what the fit did not estimate held at its value.
+  ParamTable table(reference.physical, config.parameters, config.distribution);
+  for (const Estimate& e : fit->parameters)
+    if (!e.estimated) table = table.WithFixed(e.name, e.value);
+  std::vector<double> x;
+  for (int j : table.estimated()) {
+    const auto& name = table.entries()[static_cast<std::size_t>(j)].name;
+    if (name != fit->estimated_names[x.size()])
+      throw std::invalid_argument("AddCalibrationCovariance: the fit's estimated parameters are not the config's");
+    for (const Estimate& e : fit->parameters)
+      if (e.name == name) x.push_back(e.value);
+  }
+  fit->calibration_names = cal.names;
+  fit->calibration_sensitivity = S;
+  fit->covariance_fit = fit->covariance;
+  fit->covariance_calibration = S * cal.covariance * S.transpose();
+  fit->covariance = fit->covariance_fit + fit->covariance_calibration;
+  const Eigen::MatrixXd& total = fit->covariance;
+  for (Estimate& e : fit->parameters) {
+    if (!e.estimated) continue;
+    Eigen::Index j = 0;
+    while (fit->estimated_names[static_cast<std::size_t>(j)] != e.name) ++j;
+    e.std_fit = std::sqrt(std::max(fit->covariance_fit(j, j), 0.0));
+    e.std_calibration = std::sqrt(std::max(fit->covariance_calibration(j, j), 0.0));
+    e.std = std::sqrt(std::max(total(j, j), 0.0));
+    if (fit->identified_std.std.count(e.name)) fit->identified_std.std[e.name] = {e.std};
+  }
+  for (Estimate& e : fit->base) {
+    if (!e.estimated) continue;
+    const Eigen::VectorXd g = detail::Gradient(table, x, e.name);
+    e.std_fit = std::sqrt(std::max(g.dot(fit->covariance_fit * g), 0.0));
+    e.std_calibration = std::sqrt(std::max(g.dot(fit->covariance_calibration * g), 0.0));
+    e.std = std::sqrt(std::max(g.dot(total * g), 0.0));
+  }
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double d = std::sqrt(total(i, i) * total(j, j));
+      fit->correlation(i, j) = d > 0 ? total(i, j) / d : 0.0;
+    }
+}
+
+}  // namespace wmrid::id
+
+namespace wmrid::id::detail {
+
 void FillSolverReport(const ceres::Solver::Summary& s, const std::string& method, FitResult* r) {
   r->solver.method = method;
   r->solver.linear_solver = ceres::LinearSolverTypeToString(s.linear_solver_type_used);

@@ -224,6 +224,8 @@ std::vector<std::string> RefineWithInstruments(const std::vector<ConditionedRun>
   if (!worst.empty()) weak.push_back(worst);
   st->cov_full = (iv_cov_full + iv_cov_full.transpose()) / 2;
   st->cov = st->cov_full.topLeftCorner(n, n);
+  st->chord_instruments = Z;
+  st->chord_gain_inverse = lu.inverse();
   os << "instrumental variables (the Jacobian along the logs' references and the model's swing), " << chord.steps
      << " chord steps from the least-squares estimate" << (chord.converged ? "" : " (not converged)");
   st->estimator = os.str();

@@ -1,5 +1,6 @@
-// ToJson of an IdentifyResult: method, current, parameters and base (value, std, nominal,
-// estimated, identifiable, interval95, relative_std, note), the output error's start and
+// ToJson of an IdentifyResult: method, current, parameters and base (value, std, with the
+// calibration's covariance included its parts std_fit and std_calibration, nominal, estimated,
+// identifiable, interval95, relative_std, note), what sigma includes, the output error's start and
 // agreement, not_identifiable, directions, warnings, correlation, relative singular values, the
 // per-run fit (rows, swing offset, validation fit %, residual autocorrelation; without a
 // validation "validation": "not run" and no fit_percent) and the solver summary.
@@ -16,6 +17,10 @@ json EstimateJson(const Estimate& e) {
   json j = json::object();
   j["value"] = e.value;
   j["std"] = e.std;
+  if (std::isfinite(e.std_fit)) {
+    j["std_fit"] = e.std_fit;
+    j["std_calibration"] = e.std_calibration;
+  }
   j["nominal"] = e.nominal;
   j["estimated"] = e.estimated;
   j["identifiable"] = e.identifiable;
@@ -93,6 +98,7 @@ json ToJson(const IdentifyResult& r) {
   j["method"] = r.method == Method::kOutputError ? "output-error" : "equation-error";
   j["current"] = r.current == CurrentSource::kDac ? "dac" : "readback";
   Estimates(res, &j);
+  j["sigma"] = {{"includes", r.sigma_includes}, {"calibration_entries", res.calibration_names}};
   if (r.has_start) {
     json st = json::object();
     st["method"] = "equation-error";

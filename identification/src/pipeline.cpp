@@ -378,10 +378,22 @@ IdentifyResult Identify(const IdentifyRequest& rq) {
 
   // The output error starts from the equation-error estimate (its not-identifiable parameters stay
   // fixed) and refines it; `start` is reported next to it.
+  // The calibration's covariance goes into sigma where there is one (calibration_covariance.hpp);
+  // the output error takes its equation-error start's sensitivity.
+  const bool include_calibration = cfg.calibration_covariance && !rq.calibration.empty();
   try {
-    r.start = EstimateEquationError(r.conditioned, rq.reference, cfg);
+    if (include_calibration) {
+      r.start = EstimateEquationError(r.conditioned, rq.reference, cfg, CalibrationInput{rq.calibration, &used_logs});
+    } else {
+      r.start = EstimateEquationError(r.conditioned, rq.reference, cfg);
+    }
     if (output_error) {
       r.fit = EstimateOutputError(used_logs, rq.reference, cfg, &r.start);
+      if (include_calibration) {
+        if (r.fit.estimated_names != r.start.estimated_names)
+          throw std::logic_error("the output error estimates other parameters than its equation-error start");
+        AddCalibrationCovariance(r.start.calibration_sensitivity, rq.calibration, rq.reference, cfg, &r.fit);
+      }
       r.has_start = true;
       r.agreement = CompareWithStart(r.fit, r.start);
     } else {
@@ -389,6 +401,23 @@ IdentifyResult Identify(const IdentifyRequest& rq) {
     }
   } catch (const NotIdentifiable& e) {
     throw NoResult(std::string("not identifiable: ") + e.what());
+  }
+  r.calibration_included = include_calibration;
+  if (include_calibration) {
+    r.sigma_includes = "the fit's covariance and the calibration's (" + std::to_string(rq.calibration.names.size()) +
+                       " drive constants of " + (rq.sources.calibration.empty() ? "the calibration" : rq.sources.calibration) +
+                       ", propagated through the estimate's sensitivity to them" +
+                       (output_error ? ", the equation-error start's" : "") + "): std = hypot(std_fit, std_calibration)";
+  } else if (!cfg.calibration_covariance) {
+    r.sigma_includes = "the fit's covariance only (calibration_covariance: ignore): the calibration's uncertainty is left out";
+  } else {
+    r.sigma_includes = "the fit's covariance only: the calibration gives no covariance, its uncertainty is left out";
+    input_warnings.push_back(
+        {kWarningCalibrationCovarianceMissing,
+         "the calibration" + (rq.sources.calibration.empty() ? std::string() : " " + rq.sources.calibration) +
+             " gives no covariance of its drive constants (no covariance section: nominal or datasheet values, or a "
+             "file not written by wmrid calibrate): sigma are the fit's alone and leave out the calibration's "
+             "uncertainty"});
   }
   for (const auto& n : r.fit.not_identifiable)
     if (std::find(r.not_identifiable.begin(), r.not_identifiable.end(), n) == r.not_identifiable.end())

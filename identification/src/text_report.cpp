@@ -21,6 +21,8 @@ std::string EstimateLine(const Estimate& e) {
   if (e.estimated) {
     os << std::setw(26) << (Num(e.value) + " ± " + Num(e.std, 3)) << " nominal " << std::setw(11) << Num(e.nominal)
        << " 95 % [" << Num(e.value - 1.96 * e.std) << ", " << Num(e.value + 1.96 * e.std) << "]";
+    if (std::isfinite(e.std_fit))
+      os << "  σ fit " << Num(e.std_fit, 3) << ", calibration " << Num(e.std_calibration, 3);
   } else {
     os << std::setw(26) << Num(e.value) << " nominal " << std::setw(11) << Num(e.nominal);
   }
@@ -40,6 +42,7 @@ void Header(const IdentifyResult& r, std::ostream& tx) {
      << "\n  current input: "
      << (r.current == CurrentSource::kDac ? "DAC command through the calibrated amplifier line (I = g V + o, clamped)"
                                           : "amplifier read-back (logged current columns)")
+     << "\n  σ: " << r.sigma_includes
      << "\n\nestimated parameters (value ± σ, nominal = --params + calibration, 95 % interval):\n";
 }
 

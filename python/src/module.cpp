@@ -193,6 +193,7 @@ py::dict IdentifyLogs(const std::string& params, const std::string& calibration,
   id::IdentifyRequest rq;
   rq.reference = ReadParams(params);
   ApplyParamOverlay(calibration, rq.reference);
+  rq.calibration = id::ReadCalibrationCovariance(calibration);
   rq.config = config ? id::ReadIdentifyConfig(*config) : id::DefaultConfig();
   if (current) {
     if (*current != "dac" && *current != "readback") throw std::invalid_argument("current: 'dac' or 'readback'");

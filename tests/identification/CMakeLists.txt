@@ -38,3 +38,7 @@ wmrid_test(test_gravity
   SOURCES
     test_gravity.cpp
   DEPS wmrid::identification wmrid::control wmrid::datasets)
+wmrid_test(test_calibration_covariance
+  SOURCES
+    test_calibration_covariance.cpp
+  DEPS wmrid::identification wmrid::calibration wmrid::control wmrid::datasets)

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -104,6 +105,26 @@ inline RunLog MakeStill(const RobotConfig& truth, std::uint64_t seed, double dur
   RunLog log = RunClosedLoop(plant, ctrl, o).log;
   log.path = "still#" + std::to_string(seed);
   return log;
+}
+
+// Open loop on `plant` for `rows` control periods: two sums of sines on the DAC (forward and turning),
+// so that forward motion and yaw are both excited (the long logs of bench_identification).
+inline RunLog SinesLog(const RobotConfig& plant, int rows, std::uint64_t seed) {
+  const double T = plant.control.period_s;
+  std::vector<double> vl(static_cast<std::size_t>(rows)), vr(static_cast<std::size_t>(rows));
+  for (int k = 0; k < rows; ++k) {
+    const double t = T * k;
+    const double forward = 4.0 * std::sin(2 * M_PI * t / 23.0) + 1.5 * std::sin(2 * M_PI * t / 5.3);
+    const double turn = 2.5 * std::sin(2 * M_PI * t / 7.7) + 1.0 * std::sin(2 * M_PI * t / 2.9);
+    vl[static_cast<std::size_t>(k)] = forward - turn;
+    vr[static_cast<std::size_t>(k)] = forward + turn;
+  }
+  ReplayController ctrl(vl, vr);
+  RunOptions o;
+  o.seed = seed;
+  o.samples = rows;
+  o.trajectory = "bench-sines";
+  return RunClosedLoop(plant, ctrl, o).log;
 }
 
 // The joint set, the shipped runs' presets under one controller: straight lines without load, lane

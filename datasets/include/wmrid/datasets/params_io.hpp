@@ -2,7 +2,9 @@
 // cv::FileStorage, nested by the dotted names of the schema tables ForEachPhysical() and
 // ForEachConfig() in models/params.hpp (the only place the keys are listed). 3-vectors are
 // sequences. Top level: `robot` (string, required), `description` (optional string),
-// `load.present` (0/1 or true/false), and an optional `std` map mirroring the same names.
+// `load.present` (0/1 or true/false), an optional `std` map mirroring the same names, and an
+// optional `covariance` section (a calibration file's, calibration_output.hpp) that these readers
+// pass over.
 //
 // OpenCV 4.6 rejects YAML without a `%YAML:1.0` directive; the reader adds it when absent, so
 // hand-written files need none. The writer emits the text itself (shortest round-trip numbers,

@@ -89,6 +89,7 @@
 
 #include "wmrid/datasets/params_io.hpp"
 #include "wmrid/datasets/run_log.hpp"
+#include "wmrid/identification/calibration_covariance.hpp"
 #include "wmrid/identification/parameters.hpp"
 
 namespace ceres {
@@ -172,6 +173,9 @@ struct IdentifyConfig {
   int wheel_difference_span = 3;           // s: wheel accelerations over [k - s, k + s] (see above)
   bool acceleration_form = true;           // wheel residual in rad/s^2 from ForwardDynamics (see above)
   Instruments instruments = Instruments::kReference;  // closed-loop refinement (see above)
+  // calibration_covariance: include (the default) adds the calibration's covariance, where the
+  // request has one, to the estimates' (calibration_covariance.hpp) | ignore: the fit's alone.
+  bool calibration_covariance = true;
   int instrument_iterations = 20;          // chord steps of the instrumental-variables refinement (at most)
   SolverConfig solver;
   OutputErrorConfig output_error;          // output_error.hpp
@@ -251,6 +255,9 @@ ceres::CostFunction* MakeEquationErrorCost(const ParamTable* table, const Condit
 struct Estimate {
   std::string name;
   double value = 0, std = 0, nominal = 0;   // nominal: the --params value
+  // Where the calibration's covariance is included (FitResult::calibration_names not empty):
+  // std = hypot(std_fit, std_calibration), the fit's own part and the calibration's; else NaN.
+  double std_fit = NAN, std_calibration = NAN;
   double truth = NAN;                       // filled by scoring code only
   bool estimated = false;                   // free or with a prior in the final fit
   bool identifiable = true;
@@ -287,7 +294,28 @@ struct FitResult {
   std::vector<double> swing_offset_rad, swing_offset_std_rad;
   std::vector<RawResiduals> residuals;       // at the solution, per run
   std::vector<std::vector<double>> whitened[3];
+  // The calibration's part (calibration_covariance.hpp), empty where it is not included:
+  // covariance = covariance_fit + S Sigma_c S', S = calibration_sensitivity (estimated_names x
+  // calibration_names, d estimate / d entry; a zero column for an entry that does not act: the
+  // amplifier line with read-back currents, an entry the config estimates).
+  std::vector<std::string> calibration_names;
+  Eigen::MatrixXd calibration_sensitivity, covariance_fit, covariance_calibration;
 };
+
+// What the equation error needs to propagate the calibration: its covariance and the logs the
+// runs were conditioned from (re-conditioned with each amplifier entry moved; they must outlive
+// the call).
+struct CalibrationInput {
+  CalibrationCovariance covariance;
+  const std::vector<RunLog>* logs = nullptr;
+};
+
+// Adds S Sigma_c S' to `fit` (covariance, correlation, the std of its parameters and base
+// combinations, std_fit and std_calibration, identified_std), the base combinations' part by the
+// delta method. `sensitivity` has a row per fit->estimated_names and a column per
+// calibration.names. Throws std::invalid_argument when the sizes disagree.
+void AddCalibrationCovariance(const Eigen::MatrixXd& sensitivity, const CalibrationCovariance& calibration,
+                              const RobotConfig& reference, const IdentifyConfig& config, FitResult* fit);
 
 // Joint equation-error estimate over all runs. Throws std::invalid_argument for a bad config and
 // NoIdentifiable when no estimated parameter is determined by the data.
@@ -296,6 +324,12 @@ struct NotIdentifiable : std::runtime_error {
 };
 FitResult EstimateEquationError(const std::vector<ConditionedRun>& runs, const RobotConfig& reference,
                                      const IdentifyConfig& config);
+// The same with the calibration's covariance included (calibration_covariance.hpp): the
+// sensitivity of the final estimate to each calibration entry by central differences at +-sigma,
+// each a re-solve of the final estimator's moment equations from the estimate, then
+// AddCalibrationCovariance. `calibration.logs` are the logs `runs` were conditioned from, in order.
+FitResult EstimateEquationError(const std::vector<ConditionedRun>& runs, const RobotConfig& reference,
+                                const IdentifyConfig& config, const CalibrationInput& calibration);
 
 // Validation by simulation: the plant (models/plant.hpp) under the run's logged DAC commands from
 // its logged initial state (wheel and swing angles at the first row, rates from the first

@@ -77,6 +77,13 @@ class ParamTable {
 
   // The same table with `name` fixed at `value`.
   ParamTable WithFixed(const std::string& name, double value) const;
+  // The same table over other reference parameters (the values of the parameters it holds, such
+  // as a drive constant moved by its calibration's sigma); the entries stay as they are.
+  ParamTable WithReference(const RobotParams<double>& reference) const {
+    ParamTable t = *this;
+    t.reference_ = reference;
+    return t;
+  }
 
   // Robot parameters for the estimated values x (num_estimated() of them); load.present as given.
   template <typename T>

@@ -47,6 +47,10 @@ inline constexpr const char* kWarningPoorValidationFit = "poor_validation_fit";
 inline constexpr const char* kWarningReadbackDisagrees = "readback_disagrees_with_dac";
 // Samples with a DAC channel at its end code; the equation error drops the rows that use them.
 inline constexpr const char* kWarningDacClamped = "dac_clamped";
+// calibration_covariance: include, but the request's calibration has no covariance (nominal or
+// datasheet drive constants, a hand-written file): sigma are the fit's alone and leave out the
+// calibration's uncertainty.
+inline constexpr const char* kWarningCalibrationCovarianceMissing = "calibration_covariance_missing";
 
 struct Warning {
   std::string kind;     // one of kWarning* above
@@ -73,6 +77,10 @@ struct IdentifyRequest {
   Method method = Method::kEquationError;
   bool validate = false;            // simulate every run under its logged input (the per-run fit %)
   IdentifySources sources;
+  // The covariance of the calibration's drive constants (ReadCalibrationCovariance of the file
+  // applied to `reference`); empty when it has none. Included in sigma unless the config says
+  // calibration_covariance: ignore (calibration_covariance.hpp).
+  CalibrationCovariance calibration;
 };
 
 // Sample autocorrelation of one fitted run's whitened residual channel.
@@ -121,6 +129,10 @@ struct IdentifyResult {
   std::vector<Warning> warnings;
   IdentifySources sources;
   int fitted_runs = 0, held_out_runs = 0;
+  // What sigma includes, in words (the JSON's "sigma.includes", the text's σ line); true where the
+  // calibration's covariance is in it (fit.calibration_names not empty).
+  std::string sigma_includes;
+  bool calibration_included = false;
 };
 
 // The checks of the config against the model that need no log: a parameter the table cannot take,

@@ -137,6 +137,11 @@ struct FitState {
   std::vector<double> x_at_jacobian, offsets_at_jacobian;
   Eigen::MatrixXd cov_full, cov;        // covariance of all columns; of x
   std::string estimator, bound_note;
+  // The instrumental-variables refinement's chord, where it gave the estimate: Z (rows as
+  // `jacobian`'s) and G^-1, G = Z'J at the least-squares estimate (CalibrationSensitivity re-solves
+  // with them). Unset (no rows) where least squares gave it.
+  ceres::CRSMatrix chord_instruments;
+  Eigen::MatrixXd chord_gain_inverse;
 };
 
 // Stages of EstimateEquationError, in order (equation_error.cpp unless noted).
@@ -162,6 +167,14 @@ std::vector<std::string> RefineWithInstruments(const std::vector<ConditionedRun>
                                                const std::vector<ConditionedRun>& by_reference,
                                                const RobotConfig& reference, const IdentifyConfig& config,
                                                FitState* st);
+// The sensitivity S = d x / d c of the final estimate to each calibration entry (a row per
+// estimated parameter, a column per calibration.covariance.names), by central differences at
+// c +- sigma_c: for each, the runs re-conditioned (amplifier entries, DAC current) or the held
+// model moved (the other entries), and the final estimator's moment equations (Z'r = 0 with the
+// instruments, J'r = 0 by least squares) solved again by chord steps from the estimate, with the
+// noise model, the instruments and G held (calibration_sensitivity.cpp).
+Eigen::MatrixXd CalibrationSensitivity(const std::vector<ConditionedRun>& runs, const CalibrationInput& calibration,
+                                       const RobotConfig& reference, const IdentifyConfig& config, const FitState& st);
 // Fixes the named parameters at their starting values and restarts x and the offsets.
 void FixParameters(const std::vector<std::string>& names, const std::vector<ConditionedRun>& runs,
                    const IdentifyConfig& config, FitState* st);
