@@ -380,7 +380,7 @@ IdentifyResult Identify(const IdentifyRequest& rq) {
   // fixed) and refines it; `start` is reported next to it.
   // The calibration's covariance goes into sigma where there is one (calibration_covariance.hpp);
   // the output error takes its equation-error start's sensitivity.
-  const bool include_calibration = cfg.calibration_covariance && !rq.calibration.empty();
+  bool include_calibration = cfg.calibration_covariance && !rq.calibration.empty();
   try {
     if (include_calibration) {
       r.start = EstimateEquationError(r.conditioned, rq.reference, cfg, CalibrationInput{rq.calibration, &used_logs});
@@ -389,9 +389,11 @@ IdentifyResult Identify(const IdentifyRequest& rq) {
     }
     if (output_error) {
       r.fit = EstimateOutputError(used_logs, rq.reference, cfg, &r.start);
-      if (include_calibration) {
-        if (r.fit.estimated_names != r.start.estimated_names)
-          throw std::logic_error("the output error estimates other parameters than its equation-error start");
+      if (include_calibration && r.fit.estimated_names != r.start.estimated_names) {
+        include_calibration = false;
+        r.fit.warnings.push_back("the output error estimates other parameters than its equation-error start, whose "
+                                 "sensitivity to the calibration it takes: sigma are the output error's alone");
+      } else if (include_calibration) {
         AddCalibrationCovariance(r.start.calibration_sensitivity, rq.calibration, rq.reference, cfg, &r.fit);
       }
       r.has_start = true;
@@ -404,10 +406,11 @@ IdentifyResult Identify(const IdentifyRequest& rq) {
   }
   r.calibration_included = include_calibration;
   if (include_calibration) {
-    r.sigma_includes = "the fit's covariance and the calibration's (" + std::to_string(rq.calibration.names.size()) +
-                       " drive constants of " + (rq.sources.calibration.empty() ? "the calibration" : rq.sources.calibration) +
-                       ", propagated through the estimate's sensitivity to them" +
+    r.sigma_includes = "the fit's covariance and the calibration's (its " + std::to_string(rq.calibration.names.size()) +
+                       " drive constants, propagated through the estimate's sensitivity to them" +
                        (output_error ? ", the equation-error start's" : "") + "): std = hypot(std_fit, std_calibration)";
+  } else if (cfg.calibration_covariance && !rq.calibration.empty()) {
+    r.sigma_includes = "the fit's covariance only: the calibration's could not be included (see the warnings)";
   } else if (!cfg.calibration_covariance) {
     r.sigma_includes = "the fit's covariance only (calibration_covariance: ignore): the calibration's uncertainty is left out";
   } else {

@@ -133,6 +133,7 @@ SummaryTable IdentificationSummary(const RobotConfig& nominal, const RobotConfig
     tab.rows.push_back({key, Num(n.at(key)), Num(t.at(key)), Num(v.at(key), 6), Num(sigma, 2), Pct(v.at(key), t.at(key)),
                         Z(v.at(key), t.at(key), sigma)});
   }
+  tab.notes.push_back("sigma: " + r.sigma_includes);
   tab.notes.push_back("truth.yaml is the answer key of the synthetic data; on a real robot only the nominal column exists");
   return tab;
 }

@@ -68,8 +68,8 @@ control:
   period_s: 0.1
 std:
   load:
-    mass_kg: 0.6277974577073764
-    pivot_damping_Nms: 0.0012265239843804985
+    mass_kg: 0.6284060143665455
+    pivot_damping_Nms: 0.0012265239843906193
   tire:
-    rolling_coefficient: 4.495071388506406e-05
-    speed_coefficient_s_per_m: 0.020462943260186554
+    rolling_coefficient: 4.576101793029275e-05
+    speed_coefficient_s_per_m: 0.02085860013805538
