@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
     wmrid::id::IdentifyRequest request;
     request.reference = wmrid::ReadParams(data + "/nominal.yaml");
     wmrid::ApplyParamOverlay(calibration_file, request.reference);
+    request.calibration = wmrid::id::ReadCalibrationCovariance(calibration_file);  // its covariance goes into sigma
     request.config = wmrid::id::DefaultConfig();
     std::vector<fs::path> logs;
     for (const auto& entry : fs::directory_iterator(data + "/runs"))

@@ -227,6 +227,7 @@ TEST_F(IdentifyGolden, TheLibraryCallGivesTheCommandLinesResult) {
   id::IdentifyRequest rq;
   rq.reference = ReadParams("datasets/concic3/nominal.yaml");
   ApplyParamOverlay(w + "/cal.yaml", rq.reference);
+  rq.calibration = id::ReadCalibrationCovariance(w + "/cal.yaml");
   rq.config = id::DefaultConfig();
   rq.validate = true;
   for (const char* run : {"SL_2_FF", "LC_2_FF", "swing_release"})

@@ -118,7 +118,10 @@ TEST_F(Verdicts, AnglesInDegreesAreNoResult) {
   });
   const auto r = RunWmrid(Base() + logs + " --out " + F("degrees.yaml"));
   EXPECT_EQ(r.status, 3) << r.err;
-  EXPECT_NE(r.err.find("no usable result: base.load_first_moment_kgm = "), std::string::npos) << r.err;
+  // The first moment is named among the reasons (with the calibration's covariance in sigma the
+  // load's mass, whose sigma then exceeds it too, comes first).
+  EXPECT_NE(r.err.find("no usable result: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("base.load_first_moment_kgm = "), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(F("degrees.yaml")));
 }
 
