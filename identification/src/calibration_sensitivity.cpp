@@ -23,45 +23,30 @@ Eigen::MatrixXd NormalInverse(const ceres::CRSMatrix& J, int N) {
   return inverse;
 }
 
-// The estimated parameters where Z'r(x) = 0 (Z = J: least squares) for these runs and table, by
-// chord steps dx = -G^-1 Z'r(x) from the estimate of `st`, its swing offsets moving with it.
-std::vector<double> Resolve(const ParamTable& table, const std::vector<ConditionedRun>& runs, const FitState& st,
-                            const IdentifyConfig& config, const ceres::CRSMatrix& Z, const Eigen::MatrixXd& Gi) {
+// The estimated parameters after one Newton step dx = -G^-1 Z'r(x) (Z = J: least squares) on
+// these runs and table from the estimate of `st`, its swing offsets moving with it. G is Z'J at
+// the estimate, so from a moment equation Z'r = 0 that holds there this is the implicit-function
+// theorem's linear response (its error is second order in the perturbation; a re-solve to
+// convergence changed no sigma by 1e-6 of itself on the shipped runs).
+std::vector<double> NewtonStep(const ParamTable& table, const std::vector<ConditionedRun>& runs, const FitState& st,
+                               const IdentifyConfig& config, const ceres::CRSMatrix& Z, const Eigen::MatrixXd& Gi) {
   std::vector<double> x = st.x, off = st.offsets;
   const Built b = BuildProblem(table, runs, st.noise, config, x.data(), &off);
   const int n = table.num_estimated(), N = b.columns(n);
   if (N != Gi.rows() || b.offset_column != st.problem.offset_column)
     throw std::logic_error("the calibration sensitivity: the re-built problem differs in its columns");
-  std::vector<double*> column(static_cast<std::size_t>(N));
-  std::vector<double> scale(static_cast<std::size_t>(N), 1e-12);
-  for (int j = 0; j < n; ++j) column[static_cast<std::size_t>(j)] = &x[static_cast<std::size_t>(j)];
-  for (std::size_t r = 0; r < runs.size(); ++r) {
-    const int j = b.offset_column[r];
-    if (j < 0) continue;
-    column[static_cast<std::size_t>(j)] = &off[r];
-    scale[static_cast<std::size_t>(j)] = runs[r].swing_step_rad;
-  }
   std::vector<double> res;
-  Eigen::VectorXd zrow(N);
-  for (int step = 0; step < std::max(1, config.instrument_iterations); ++step) {
-    detail::EvaluateOrdered(b.problem.get(), b.data_blocks, b.parameters, config.solver.threads, &res, nullptr);
-    if (static_cast<int>(res.size()) != Z.num_rows)
-      throw std::logic_error("the calibration sensitivity: the re-built problem differs in its rows");
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(N);
-    for (int i = 0; i < Z.num_rows; ++i) {
-      detail::CrsRow(Z, i, &zrow);
-      g += zrow * res[static_cast<std::size_t>(i)];
-    }
-    const Eigen::VectorXd dx = -Gi * g;
-    bool converged = true;
-    for (int j = 0; j < N; ++j) {
-      double& v = *column[static_cast<std::size_t>(j)];
-      v += dx[j];
-      converged = converged && std::abs(dx[j]) <= 1e-10 * std::max(std::abs(v), scale[static_cast<std::size_t>(j)]);
-    }
-    if (!dx.allFinite()) throw NotIdentifiable("the calibration sensitivity: a re-solve left the finite numbers");
-    if (converged) break;
+  detail::EvaluateOrdered(b.problem.get(), b.data_blocks, b.parameters, config.solver.threads, &res, nullptr);
+  if (static_cast<int>(res.size()) != Z.num_rows)
+    throw std::logic_error("the calibration sensitivity: the re-built problem differs in its rows");
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(N), zrow(N);
+  for (int i = 0; i < Z.num_rows; ++i) {
+    detail::CrsRow(Z, i, &zrow);
+    g += zrow * res[static_cast<std::size_t>(i)];
   }
+  const Eigen::VectorXd dx = -Gi * g;
+  if (!dx.allFinite()) throw NotIdentifiable("the calibration sensitivity: a step left the finite numbers");
+  for (int j = 0; j < n; ++j) x[static_cast<std::size_t>(j)] += dx[j];
   return x;
 }
 
@@ -104,7 +89,7 @@ Eigen::MatrixXd CalibrationSensitivity(const std::vector<ConditionedRun>& runs, 
           runs_c[r].current_right_A = again[r].current_right_A;
         }
       }
-      moved[side] = Resolve(st.table.WithReference(ref.physical), amplifier ? runs_c : runs, st, config, Z, Gi);
+      moved[side] = NewtonStep(st.table.WithReference(ref.physical), amplifier ? runs_c : runs, st, config, Z, Gi);
     }
     for (int i = 0; i < n; ++i)
       S(i, j) = (moved[0][static_cast<std::size_t>(i)] - moved[1][static_cast<std::size_t>(i)]) / (2 * sigma);

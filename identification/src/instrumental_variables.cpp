@@ -146,10 +146,11 @@ bool WithinPhysicalBounds(const FitState& st, const RobotConfig& reference) {
          st.table.Make<double>(st.x.data(), reference.physical.load.present).IsValid(&why);
 }
 
-// The instrumental sandwich G^-1 M G^-T of all columns at the refined estimate; false if G is
-// singular or the result not finite.
+// The instrumental sandwich G^-1 M G^-T of all columns at the refined estimate (G = Z'J there,
+// its inverse in *gain_inverse); false if G is singular or the result not finite.
 bool InstrumentalCovariance(const std::vector<ConditionedRun>& runs, const IdentifyConfig& config,
-                            const ceres::CRSMatrix& Z, const FitState& st, Eigen::MatrixXd* cov_full) {
+                            const ceres::CRSMatrix& Z, const FitState& st, Eigen::MatrixXd* cov_full,
+                            Eigen::MatrixXd* gain_inverse) {
   const Built& b2 = st.problem;
   detail::Information iv = detail::ComputeInformation(b2.problem.get(), b2.data_blocks, b2.layout, b2.parameters,
                                                       b2.columns(st.table.num_estimated()), config.hac_lags, &Z,
@@ -159,6 +160,7 @@ bool InstrumentalCovariance(const std::vector<ConditionedRun>& runs, const Ident
   if (!lu_iv.isInvertible()) return false;
   const Eigen::MatrixXd Gi = lu_iv.inverse();
   *cov_full = Gi * iv.meat * Gi.transpose();
+  *gain_inverse = Gi;
   return cov_full->allFinite();
 }
 
@@ -208,8 +210,8 @@ std::vector<std::string> RefineWithInstruments(const std::vector<ConditionedRun>
   const EquilibratedLU lu(InstrumentalGain(Z, st->jacobian, N));
   const ChordResult chord = ChordSteps(runs, config, Z, lu, st);
   bool inside = chord.inside && WithinPhysicalBounds(*st, reference);
-  Eigen::MatrixXd iv_cov_full;
-  if (inside) inside = InstrumentalCovariance(runs, config, Z, *st, &iv_cov_full);
+  Eigen::MatrixXd iv_cov_full, iv_gain_inverse;
+  if (inside) inside = InstrumentalCovariance(runs, config, Z, *st, &iv_cov_full, &iv_gain_inverse);
   std::vector<std::string> weak;
   std::ostringstream os;
   if (!inside) {
@@ -225,7 +227,7 @@ std::vector<std::string> RefineWithInstruments(const std::vector<ConditionedRun>
   st->cov_full = (iv_cov_full + iv_cov_full.transpose()) / 2;
   st->cov = st->cov_full.topLeftCorner(n, n);
   st->chord_instruments = Z;
-  st->chord_gain_inverse = lu.inverse();
+  st->chord_gain_inverse = iv_gain_inverse;
   os << "instrumental variables (the Jacobian along the logs' references and the model's swing), " << chord.steps
      << " chord steps from the least-squares estimate" << (chord.converged ? "" : " (not converged)");
   st->estimator = os.str();

@@ -137,9 +137,9 @@ struct FitState {
   std::vector<double> x_at_jacobian, offsets_at_jacobian;
   Eigen::MatrixXd cov_full, cov;        // covariance of all columns; of x
   std::string estimator, bound_note;
-  // The instrumental-variables refinement's chord, where it gave the estimate: Z (rows as
-  // `jacobian`'s) and G^-1, G = Z'J at the least-squares estimate (CalibrationSensitivity re-solves
-  // with them). Unset (no rows) where least squares gave it.
+  // The instrumental-variables refinement's instruments Z (rows as `jacobian`'s) and G^-1, G = Z'J
+  // at the refined estimate, where it gave the estimate (CalibrationSensitivity re-solves with
+  // them: Newton steps on Z'r = 0). Unset (no rows) where least squares gave it.
   ceres::CRSMatrix chord_instruments;
   Eigen::MatrixXd chord_gain_inverse;
 };

@@ -68,8 +68,8 @@ control:
   period_s: 0.1
 std:
   load:
-    mass_kg: 0.22003566255082893
-    pivot_damping_Nms: 0.0012280968588573998
+    mass_kg: 0.22003565912283948
+    pivot_damping_Nms: 0.0012280968588574013
   tire:
-    rolling_coefficient: 1.640186465606815e-05
-    speed_coefficient_s_per_m: 0.008117041826563429
+    rolling_coefficient: 1.6401862160792585e-05
+    speed_coefficient_s_per_m: 0.008117046589211934

@@ -68,8 +68,8 @@ control:
   period_s: 0.1
 std:
   load:
-    mass_kg: 0.23959475430919594
-    pivot_damping_Nms: 0.0012276408941012031
+    mass_kg: 0.23959475333473276
+    pivot_damping_Nms: 0.0012276408941012044
   tire:
-    rolling_coefficient: 1.8422201171376413e-05
-    speed_coefficient_s_per_m: 0.008715682956593945
+    rolling_coefficient: 1.8422198369667603e-05
+    speed_coefficient_s_per_m: 0.008715685939853177

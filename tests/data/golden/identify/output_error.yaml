@@ -68,8 +68,8 @@ control:
   period_s: 0.1
 std:
   load:
-    mass_kg: 0.24020975471558279
-    pivot_damping_Nms: 0.0003537456318246784
+    mass_kg: 0.24020975157549412
+    pivot_damping_Nms: 0.0003537456318246839
   tire:
-    rolling_coefficient: 1.6730500053308227e-05
-    speed_coefficient_s_per_m: 0.008507215837063535
+    rolling_coefficient: 1.6730497607047094e-05
+    speed_coefficient_s_per_m: 0.008507220381278574

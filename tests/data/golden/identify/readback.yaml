@@ -68,8 +68,8 @@ control:
   period_s: 0.1
 std:
   load:
-    mass_kg: 0.21955542451890345
-    pivot_damping_Nms: 0.0012277179074807192
+    mass_kg: 0.21955542102584108
+    pivot_damping_Nms: 0.00122771790748072
   tire:
-    rolling_coefficient: 1.6312980907856486e-05
-    speed_coefficient_s_per_m: 0.008073829633697408
+    rolling_coefficient: 1.6312978204529032e-05
+    speed_coefficient_s_per_m: 0.008073834507714775

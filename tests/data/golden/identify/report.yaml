@@ -68,8 +68,8 @@ control:
   period_s: 0.1
 std:
   load:
-    mass_kg: 0.6284060143665455
-    pivot_damping_Nms: 0.0012265239843906193
+    mass_kg: 0.6284060144139435
+    pivot_damping_Nms: 0.0012265239843906196
   tire:
-    rolling_coefficient: 4.576101793029275e-05
-    speed_coefficient_s_per_m: 0.02085860013805538
+    rolling_coefficient: 4.576101704328083e-05
+    speed_coefficient_s_per_m: 0.020858600959506885
