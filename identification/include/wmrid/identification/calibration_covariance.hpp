@@ -7,12 +7,12 @@
 // covariance is
 //   Cov(theta_hat) = Cov_fit + S Sigma_c S',   S = d theta_hat / d c,
 // Cov_fit the estimator's own (the sandwich of identify.hpp). S is taken by central differences
-// at c +- sigma_c of each entry, re-solving the estimator's moment equations warm from the
-// estimate (EstimateEquationError: the chord steps of its final estimator, least squares or
-// instrumental variables, with its noise model and instruments held; the amplifier line enters
-// through the currents the runs are conditioned with, the other constants through the held
-// model). The output error takes the sensitivity of its equation-error start (both estimate the
-// same parameters from the same currents; its own re-solves would cost a shooting fit per entry).
+// at c +- sigma_c of each entry, each one Newton step of the final estimator's moment equations
+// (least squares J'r = 0 or instrumental variables Z'r = 0, G = Z'J at the estimate, noise model
+// and instruments held) from the estimate: the implicit-function theorem's S = -G^-1 Z' dr/dc
+// with dr/dc by those central differences (EstimateEquationError). The amplifier line enters
+// through the currents the runs are conditioned with, the other constants through the held model. The output error takes the sensitivity of its equation-error start (both estimate the
+// same parameters from the same currents; its own would cost a shooting solve per entry).
 //
 // An entry the config estimates (a drive constant in its `parameters`) is not held, so it has no
 // sensitivity: it is skipped. Entries are element names: "drive.left.torque_constant_Nm_per_A",

@@ -326,7 +326,7 @@ FitResult EstimateEquationError(const std::vector<ConditionedRun>& runs, const R
                                      const IdentifyConfig& config);
 // The same with the calibration's covariance included (calibration_covariance.hpp): the
 // sensitivity of the final estimate to each calibration entry by central differences at +-sigma,
-// each a re-solve of the final estimator's moment equations from the estimate, then
+// each one Newton step of the final estimator's moment equations from the estimate, then
 // AddCalibrationCovariance. `calibration.logs` are the logs `runs` were conditioned from, in order.
 FitResult EstimateEquationError(const std::vector<ConditionedRun>& runs, const RobotConfig& reference,
                                 const IdentifyConfig& config, const CalibrationInput& calibration);

@@ -138,8 +138,8 @@ struct FitState {
   Eigen::MatrixXd cov_full, cov;        // covariance of all columns; of x
   std::string estimator, bound_note;
   // The instrumental-variables refinement's instruments Z (rows as `jacobian`'s) and G^-1, G = Z'J
-  // at the refined estimate, where it gave the estimate (CalibrationSensitivity re-solves with
-  // them: Newton steps on Z'r = 0). Unset (no rows) where least squares gave it.
+  // at the refined estimate, where it gave the estimate (CalibrationSensitivity's Newton step on
+  // Z'r = 0). Unset (no rows) where least squares gave it.
   ceres::CRSMatrix chord_instruments;
   Eigen::MatrixXd chord_gain_inverse;
 };
@@ -171,7 +171,7 @@ std::vector<std::string> RefineWithInstruments(const std::vector<ConditionedRun>
 // estimated parameter, a column per calibration.covariance.names), by central differences at
 // c +- sigma_c: for each, the runs re-conditioned (amplifier entries, DAC current) or the held
 // model moved (the other entries), and the final estimator's moment equations (Z'r = 0 with the
-// instruments, J'r = 0 by least squares) solved again by chord steps from the estimate, with the
+// instruments, J'r = 0 by least squares) solved again by one Newton step from the estimate, with the
 // noise model, the instruments and G held (calibration_sensitivity.cpp).
 Eigen::MatrixXd CalibrationSensitivity(const std::vector<ConditionedRun>& runs, const CalibrationInput& calibration,
                                        const RobotConfig& reference, const IdentifyConfig& config, const FitState& st);
