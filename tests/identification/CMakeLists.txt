@@ -47,3 +47,7 @@ wmrid_test(test_robot_identify_cli
     test_robot_identify_cli.cpp
   DEPS wmrid::control wmrid::datasets nlohmann_json::nlohmann_json wmrid::test_cli)
 add_dependencies(test_robot_identify_cli wmrid)
+wmrid_test(test_calibration_covariance
+  SOURCES
+    test_calibration_covariance.cpp
+  DEPS wmrid::identification wmrid::calibration wmrid::control wmrid::datasets)
