@@ -10,7 +10,7 @@ void AddAllCommands(CLI::App& app) {
   app.require_subcommand(1);
   for (auto add : {&AddDemoCommand, &AddSimulateCommand, &AddCalibrateCommand, &AddTrajectoryCommand,
                    &AddRunCommand, &AddScoreCommand, &AddIdentifyCommand, &AddCompareCommand,
-                   &AddImportCommand}) {
+                   &AddImportCommand, &AddConvertParamsCommand}) {
     add(app);
   }
 }

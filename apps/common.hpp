@@ -51,6 +51,7 @@ void AddRunCommand(CLI::App& app);        // cmd_run.cpp
 void AddScoreCommand(CLI::App& app);      // cmd_score.cpp
 void AddIdentifyCommand(CLI::App& app);   // cmd_identify.cpp
 void AddImportCommand(CLI::App& app);     // cmd_import.cpp
+void AddConvertParamsCommand(CLI::App& app);  // cmd_convert.cpp
 
 
 // Registers every subcommand on `app`.

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "wmrid/datasets/robot_description.hpp"
+#include "wmrid/datasets/shipped_robots.hpp"
 #include "wmrid/identification/base_parameters.hpp"
 
 namespace {
@@ -15,7 +16,7 @@ const std::vector<std::string> kRobots = {"concic3", "differential_drive", "tric
 
 void BM_BaseParameters(benchmark::State& state) {
   const std::string robot = kRobots[static_cast<std::size_t>(state.range(0))];
-  const wmrid::RobotFile f = wmrid::ReadRobotDescription("datasets/robots/" + robot + ".yaml");
+  const wmrid::RobotFile f = wmrid::ReadRobotDescription(wmrid::ShippedRobotPath(robot));
   wmrid::id::BaseParameterRequest rq;
   rq.description = f.model;
   rq.own_tire = f.own_tire;

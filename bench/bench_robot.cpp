@@ -10,6 +10,7 @@
 #include <string>
 
 #include "wmrid/datasets/robot_description.hpp"
+#include "wmrid/datasets/shipped_robots.hpp"
 #include "wmrid/models/robot/assembly.hpp"
 #include "wmrid/models/robot/simulate.hpp"
 
@@ -20,7 +21,7 @@ using wmrid::robot::Vec4;
 const wmrid::RobotFile& File(const std::string& name) {
   static std::map<std::string, wmrid::RobotFile> files;
   auto it = files.find(name);
-  if (it == files.end()) it = files.emplace(name, wmrid::ReadRobotDescription("datasets/robots/" + name + ".yaml")).first;
+  if (it == files.end()) it = files.emplace(name, wmrid::ReadRobotDescription(wmrid::ShippedRobotPath(name))).first;
   return it->second;
 }
 const wmrid::robot::RobotModel<double>& Model(const std::string& name) {

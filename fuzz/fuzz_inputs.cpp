@@ -135,6 +135,17 @@ void OneParams(std::string_view bytes, const std::string& ext) {
   } catch (const InputError&) {
   } catch (const std::invalid_argument&) {
   }
+  // The old schema's reader (wmrid convert-params): what it accepts converts to a file the
+  // reader takes back, unless the description's checks refuse the robot.
+  try {
+    ParamStd old_std;
+    const RobotConfig old = ReadOldSchemaParams(path, &old_std);
+    robot::DescriptionProblem prob;
+    if (!robot::FindProblem(DescriptionFileOf(old, &old_std).model, &prob)) {
+      CheckRoundTrip("params old schema", [&] { return FormatParams(old, ext); }, reread);
+    }
+  } catch (const InputError&) {
+  }
   ParamStd std_out;
   const RobotConfig c = ReadParams(path, &std_out);
   CheckRoundTrip("params", [&] { return FormatParams(c, ext); }, reread);

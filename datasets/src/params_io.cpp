@@ -9,7 +9,10 @@
 #include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/datasets/csv.hpp"
 #include "wmrid/datasets/error.hpp"
+#include "wmrid/datasets/robot_description.hpp"
 #include "wmrid/datasets/structured_file.hpp"
+#include "wmrid/models/robot/assembly.hpp"
+#include "wmrid/models/robot/from_params.hpp"
 
 namespace wmrid {
 namespace {
@@ -141,13 +144,81 @@ void Walk(const std::string& path, const cv::FileNode& map, const std::string& p
   }
 }
 
-void Parse(const std::string& path, Parsed* p) {
+// A file of the old parameter schema (DESIGN.md §3 before the robot descriptions), for the conversion.
+void ParseOldSchema(const std::string& path, Parsed* p) {
   OpenStructuredFile(path, FormatOfPath(path) == Format::kJson, &p->fs);
   const cv::FileNode root = p->fs.root();
   if (root.isNone()) return;
   if (!root.isMap()) throw InputError(path, 0, 0, "", "the top level must be a map of keys");
   const Schema& s = GetSchema();
   Walk(path, root, "", "", s.leaves, s.prefixes, true, p, &p->leaves);
+}
+
+// Every description-schema name of the CONCIC III set, with the parameter-set names it holds.
+using OldNameMap = std::map<std::string, std::vector<std::pair<std::string, int>>>;
+const OldNameMap& OldNames() {
+  static const OldNameMap map = [] {
+    OldNameMap m;
+    std::vector<std::string> old = {kRobot, kDescription, kLoadPresent, kSiteGravity};
+    for (const ParamKey& k : ParamSchema()) old.push_back(k.name);
+    for (const std::string& o : old) {
+      for (const NewName& n : NewNamesOfOldKey(o)) m[n.key].emplace_back(o, n.element);
+    }
+    return m;
+  }();
+  return map;
+}
+
+// A partial file (an overlay) in the description schema, its leaves renamed to the parameter
+// set's names. Only names that hold one parameter of the set by themselves may appear: a wheel's
+// values and positions are shared by units in the CONCIC III model.
+void CollectOverlay(const std::string& path, const cv::FileNode& map, const std::string& prefix, bool in_std,
+                    Parsed* out) {
+  std::set<std::string> seen;
+  for (auto it = map.begin(); it != map.end(); ++it) {
+    const cv::FileNode child = *it;
+    const std::string name = child.name();
+    const std::string full = prefix.empty() ? name : prefix + "." + name;
+    const std::string shown = in_std ? "std." + full : full;
+    if (!seen.insert(name).second) throw InputError(path, 0, 0, shown, "duplicate key");
+    if (prefix.empty() && !in_std && name == kStd) {
+      if (!child.isMap()) throw InputError(path, 0, 0, shown, "expected a map, got " + TypeName(child));
+      CollectOverlay(path, child, "", true, out);
+      continue;
+    }
+    if (prefix.empty() && (name == "geometry" || name == "wheel" || name == "drive" || name == "site")) {
+      std::string leaf = full;
+      for (cv::FileNode n = child; n.isMap() && n.size() > 0; n = *n.begin()) leaf += "." + (*n.begin()).name();
+      throw InputError(path, 0, 0, in_std ? "std." + leaf : leaf, OldSchemaMessage(leaf));
+    }
+    const auto found = OldNames().find(full);
+    if (found == OldNames().end()) {
+      if (child.isMap()) {
+        CollectOverlay(path, child, full, in_std, out);
+        continue;
+      }
+      throw InputError(path, 0, 0, shown, "unknown key");
+    }
+    if (found->second.size() != 1 || found->second.front().second >= 0 ||
+        NewNamesOfOldKey(found->second.front().first).size() != 1) {
+      throw InputError(path, 0, 0, shown,
+                       "not in a partial parameter file: the CONCIC III model shares it between units; give a "
+                       "complete robot description instead");
+    }
+    const std::string& old = found->second.front().first;
+    if (in_std && (old == kRobot || old == kDescription || old == kLoadPresent || old == kSiteGravity)) {
+      throw InputError(path, 0, 0, shown, "unknown key");
+    }
+    (in_std ? out->std_leaves : out->leaves)[old] = child;
+  }
+}
+
+void ParseOverlay(const std::string& path, Parsed* p) {
+  OpenStructuredFile(path, FormatOfPath(path) == Format::kJson, &p->fs);
+  const cv::FileNode root = p->fs.root();
+  if (root.isNone()) return;
+  if (!root.isMap()) throw InputError(path, 0, 0, "", "the top level must be a map of keys");
+  CollectOverlay(path, root, "", false, p);
 }
 
 double ReadNumber(const std::string& path, const std::string& key, const cv::FileNode& n, const std::string& what) {
@@ -273,99 +344,6 @@ void Apply(const std::string& path, const Parsed& p, bool complete, RobotConfig&
   }
 }
 
-// ---- writing ----
-
-std::string RealText(double v) {
-  std::string s = FormatNumber(v);
-  // FileStorage reads a number without '.' or 'e' as a 32-bit int: keep it a double.
-  if (s.find_first_of(".e") == std::string::npos) s += ".0";
-  return s;
-}
-
-std::string QuotedText(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          throw std::invalid_argument("FormatParams: control character in a string");
-        }
-        out += c;
-    }
-  }
-  return out + "\"";
-}
-
-std::string ValuesText(const double* v, int count, const std::string& key) {
-  for (int j = 0; j < count; ++j) {
-    if (!std::isfinite(v[j])) throw std::invalid_argument("FormatParams: '" + key + "' is not finite");
-  }
-  if (count == 1) return RealText(v[0]);
-  std::string s = "[";
-  for (int j = 0; j < count; ++j) s += (j ? ", " : "") + RealText(v[j]);
-  return s + "]";
-}
-
-struct Node {
-  std::string name;
-  std::string value;  // leaves only
-  std::vector<Node> children;
-};
-
-void Insert(Node& root, const std::string& dotted, const std::string& value) {
-  Node* at = &root;
-  std::size_t start = 0;
-  while (true) {
-    const auto dot = dotted.find('.', start);
-    const std::string part = dotted.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    Node* next = nullptr;
-    for (Node& ch : at->children) {
-      if (ch.name == part) next = &ch;
-    }
-    if (!next) {
-      at->children.push_back({part, "", {}});
-      next = &at->children.back();
-    }
-    at = next;
-    if (dot == std::string::npos) break;
-    start = dot + 1;
-  }
-  at->value = value;
-}
-
-void EmitYaml(const Node& n, int depth, std::string* out) {
-  for (const Node& ch : n.children) {
-    out->append(2 * depth, ' ');
-    if (ch.children.empty()) {
-      *out += ch.name + ": " + ch.value + "\n";
-    } else {
-      *out += ch.name + ":\n";
-      EmitYaml(ch, depth + 1, out);
-    }
-  }
-}
-
-void EmitJson(const Node& n, int depth, std::string* out) {
-  *out += "{\n";
-  for (std::size_t i = 0; i < n.children.size(); ++i) {
-    const Node& ch = n.children[i];
-    out->append(2 * (depth + 1), ' ');
-    *out += "\"" + ch.name + "\": ";
-    if (ch.children.empty()) {
-      *out += ch.value;
-    } else {
-      EmitJson(ch, depth + 1, out);
-    }
-    *out += i + 1 < n.children.size() ? ",\n" : "\n";
-  }
-  out->append(2 * depth, ' ');
-  *out += "}";
-}
-
 }  // namespace
 
 std::vector<ParamKey> ParamSchema() {
@@ -375,9 +353,51 @@ std::vector<ParamKey> ParamSchema() {
   return keys;
 }
 
-RobotConfig ReadParams(const std::string& path, ParamStd* std_out) {
+RobotConfig ConfigFromDescription(const RobotFile& file, const std::string& path, ParamStd* std_out) {
+  RobotConfig c;
+  robot::DescriptionProblem prob;
+  if (!robot::ParamsFromDescription(file.model, &c.physical, &prob)) {
+    const std::string key =
+        prob.unit >= 0 ? "wheels." + file.model.units[prob.unit].name + "." + prob.field : prob.field;
+    throw InputError(path, 0, 0, key, "not the CONCIC III layout: " + prob.message);
+  }
+  std::string why;
+  if (!c.physical.IsValid(&why)) {
+    const std::string old = why.substr(0, why.find('['));
+    const std::vector<NewName> names = NewNamesOfOldKey(old);
+    throw InputError(path, 0, 0, names.empty() ? old : names.front().key,
+                     "invalid value for the CONCIC III model (" + old + " of models/params.hpp)");
+  }
+  c.robot = file.robot;
+  c.description = file.description;
+  c.sensors = file.sensors;
+  c.disturbance = file.disturbance;
+  c.control = file.control;
+  if (std_out) {
+    std_out->std.clear();
+    for (const auto& [key, values] : file.std) {
+      const auto it = OldNames().find(key);
+      if (it == OldNames().end()) continue;  // no parameter of the CONCIC III set (e.g. body.centre_of_mass_m)
+      for (const auto& [old, element] : it->second) {
+        std_out->std[old] = element < 0 ? values : std::vector<double>{values.at(element)};
+      }
+    }
+  }
+  return c;
+}
+
+RobotConfig ReadOldSchemaParams(const std::string& path, ParamStd* std_out) {
+  {
+    cv::FileStorage fs;
+    OpenStructuredFile(path, FormatOfPath(path) == Format::kJson, &fs);
+    for (const char* key : {"wheels", "drives"}) {
+      if (fs.root().isMap() && !fs.root()[key].isNone()) {
+        throw InputError(path, 0, 0, key, "already in the robot-description schema: nothing to convert");
+      }
+    }
+  }
   Parsed p;
-  Parse(path, &p);
+  ParseOldSchema(path, &p);
   RobotConfig c;
   ParamStd s;
   Apply(path, p, true, c, std_out ? &s : nullptr);
@@ -385,80 +405,93 @@ RobotConfig ReadParams(const std::string& path, ParamStd* std_out) {
   return c;
 }
 
+void ConvertOldSchemaParams(const std::string& in, const std::string& out) {
+  ParamStd std;
+  const RobotConfig c = ReadOldSchemaParams(in, &std);
+  // The old schema's domains let through a few robots the description's checks refuse (a castor
+  // without trail, a wheel centre above G): say so, naming the new key, before writing anything.
+  const RobotFile f = DescriptionFileOf(c, &std);
+  robot::DescriptionProblem prob;
+  if (robot::FindProblem(f.model, &prob)) {
+    const std::string key = prob.unit >= 0 ? "wheels." + f.model.units[prob.unit].name + "." + prob.field : prob.field;
+    throw InputError(in, 0, 0, key, "cannot be converted: " + prob.message);
+  }
+  WriteParams(out, c, &std);
+}
+
+RobotConfig ReadParams(const std::string& path, ParamStd* std_out) {
+  return ConfigFromDescription(ReadRobotDescription(path), path, std_out);
+}
+
 void ApplyParamOverlay(const std::string& path, RobotConfig& config, ParamStd* std_out) {
   Parsed p;
-  Parse(path, &p);
+  ParseOverlay(path, &p);
   RobotConfig c = config;
   ParamStd s;
-  Apply(path, p, false, c, std_out ? &s : nullptr);
+  try {
+    Apply(path, p, false, c, std_out ? &s : nullptr);
+  } catch (const InputError& e) {
+    // Apply names the parameter set's key: report the file's.
+    const bool is_std = e.key.rfind("std.", 0) == 0;
+    const std::string old = is_std ? e.key.substr(4) : e.key;
+    const std::vector<NewName> names = NewNamesOfOldKey(old);
+    if (names.empty() || names.front().key == old) throw;
+    throw InputError(e.file, e.line, e.column, (is_std ? "std." : "") + names.front().key, e.message);
+  }
   config = std::move(c);
   if (std_out) {
     for (auto& [k, v] : s.std) std_out->std[k] = std::move(v);
   }
 }
 
-std::string FormatParams(const RobotConfig& config, const std::string& ext, const ParamStd* std,
-                         const std::vector<std::string>* only_keys) {
-  Format format{};
-  if (!FormatOfExt(ext, &format)) throw std::invalid_argument("FormatParams: unsupported extension '" + ext + "'");
-  const Schema& schema = GetSchema();
-  if (only_keys) {
-    for (const auto& k : *only_keys) {
-      if (!schema.leaves.count(k)) throw std::invalid_argument("FormatParams: unknown key '" + k + "'");
-    }
-  }
-  const auto wanted = [&](const std::string& key) {
-    if (!only_keys) return true;
-    for (const auto& k : *only_keys) {
-      if (k == key) return true;
-    }
-    return false;
-  };
-  Node root;
-  Insert(root, kRobot, QuotedText(config.robot));
-  if (only_keys ? wanted(kDescription) : !config.description.empty()) {
-    Insert(root, kDescription, QuotedText(config.description));
-  }
-  if (only_keys ? wanted(kSiteGravity) : config.physical.site.gravity_mps2 != kStandardGravity_mps2) {
-    Insert(root, kSiteGravity, ValuesText(&config.physical.site.gravity_mps2, 1, kSiteGravity));
-  }
-  bool present_done = false;
-  const auto present = [&] {
-    if (!present_done && wanted(kLoadPresent)) Insert(root, kLoadPresent, config.physical.load.present ? "true" : "false");
-    present_done = true;
-  };
-  ForEachNumeric(config, [&](const char* name, const double* values, int count, Domain) {
-    if (std::string(name).rfind("load.", 0) == 0) present();
-    if (wanted(name)) Insert(root, name, ValuesText(values, count, name));
-  });
-  present();
+RobotFile DescriptionFileOf(const RobotConfig& config, const ParamStd* std) {
+  RobotFile f;
+  f.robot = config.robot;
+  f.description = config.description;
+  f.model = robot::DescriptionFromParams(config.physical, config.robot);
+  f.own_tire.assign(f.model.units.size(), false);
+  f.sensors = config.sensors;
+  f.disturbance = config.disturbance;
+  f.control = config.control;
   if (std) {
+    const Schema& schema = GetSchema();
     for (const auto& [name, values] : std->std) {
       const auto it = schema.numeric.find(name);
       if (it == schema.numeric.end()) throw std::invalid_argument("FormatParams: unknown std key '" + name + "'");
       if (static_cast<int>(values.size()) != it->second.count) {
         throw std::invalid_argument("FormatParams: std of '" + name + "' has the wrong size");
       }
-      for (double v : values) {
-        if (!(v >= 0) || !std::isfinite(v)) throw std::invalid_argument("FormatParams: std of '" + name + "' is invalid");
-      }
-    }
-    for (const ParamKey& k : ParamSchema()) {
-      const auto it = std->std.find(k.name);
-      if (it != std->std.end() && wanted(k.name)) {
-        Insert(root, std::string(kStd) + "." + k.name, ValuesText(it->second.data(), k.count, k.name));
+      for (const NewName& n : NewNamesOfOldKey(name)) {
+        if (n.element < 0) {
+          f.std[n.key] = values;
+        } else {
+          auto& v = f.std[n.key];
+          v.resize(2, 0.0);
+          v[n.element] = values[0];
+        }
       }
     }
   }
-  std::string out;
-  if (format == Format::kYaml) {
-    out = "%YAML:1.0\n---\n";
-    EmitYaml(root, 0, &out);
-  } else {
-    EmitJson(root, 0, &out);
-    out += "\n";
+  return f;
+}
+
+std::string FormatParams(const RobotConfig& config, const std::string& ext, const ParamStd* std,
+                         const std::vector<std::string>* only_keys) {
+  Format format{};
+  if (!FormatOfExt(ext, &format)) throw std::invalid_argument("FormatParams: unsupported extension '" + ext + "'");
+  std::vector<std::string> keys;
+  if (only_keys) {
+    const Schema& schema = GetSchema();
+    for (const std::string& k : *only_keys) {
+      if (!schema.leaves.count(k)) throw std::invalid_argument("FormatParams: unknown key '" + k + "'");
+      for (const NewName& n : NewNamesOfOldKey(k)) {
+        if (k == kSiteGravity && config.physical.site.gravity_mps2 == kStandardGravity_mps2) continue;
+        keys.push_back(n.key);
+      }
+    }
   }
-  return out;
+  return FormatRobotDescription(DescriptionFileOf(config, std), format == Format::kYaml ? "yaml" : "json",
+                                only_keys ? &keys : nullptr);
 }
 
 void WriteParams(const std::string& path, const RobotConfig& config, const ParamStd* std,

@@ -5,8 +5,11 @@
 #include <map>
 #include <opencv2/core.hpp>
 #include <set>
+#include <stdexcept>
+#include <utility>
 #include <vector>
 
+#include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/datasets/csv.hpp"
 #include "wmrid/datasets/error.hpp"
 #include "wmrid/datasets/structured_file.hpp"
@@ -30,7 +33,7 @@ bool IsJson(const std::string& path) {
   const std::string ext = dot == std::string::npos ? "" : Lower(base.substr(dot + 1));
   if (ext == "json") return true;
   if (ext == "yaml" || ext == "yml") return false;
-  throw InputError(path, 0, 0, "", "unsupported robot description extension '" + ext + "' (use .yaml, .yml or .json)");
+  throw InputError(path, 0, 0, "", "unsupported parameter file extension '" + ext + "' (use .yaml, .yml or .json)");
 }
 
 std::string TypeName(const cv::FileNode& n) {
@@ -50,8 +53,9 @@ std::string Show(double v) {
 // One map of the file: values by key, every key accounted for by Finish().
 class MapReader {
  public:
-  MapReader(const std::string& path, const cv::FileNode& node, std::string prefix)
-      : path_(path), prefix_(std::move(prefix)) {
+  MapReader(const std::string& path, const cv::FileNode& node, std::string prefix,
+            std::map<std::string, int>* numeric = nullptr)
+      : path_(path), prefix_(std::move(prefix)), numeric_(numeric) {
     if (!node.isMap()) {
       throw InputError(path_, 0, 0, prefix_.empty() ? "" : prefix_,
                        prefix_.empty() ? "the top level must be a map of keys" : "expected a map, got " + TypeName(node));
@@ -93,12 +97,15 @@ class MapReader {
     return v;
   }
   double Number(const std::string& name, double lo, double hi) {
+    Record(name, 1);
     return NumberOf(name, Require(name, "a number"), lo, hi);
   }
   double Number(const std::string& name, double lo, double hi, double fallback) {
+    Record(name, 1);
     return Has(name) ? NumberOf(name, Node(name), lo, hi) : fallback;
   }
   std::vector<double> Numbers(const std::string& name, int count, double lo, double hi) {
+    Record(name, count);
     const cv::FileNode n = Require(name, "a sequence of " + std::to_string(count) + " numbers");
     if (!n.isSeq() || static_cast<int>(n.size()) != count) {
       throw InputError(path_, 0, 0, Key(name),
@@ -126,7 +133,7 @@ class MapReader {
     }
     throw InputError(path_, 0, 0, Key(name), "expected 0, 1, true or false");
   }
-  MapReader Sub(const std::string& name) { return MapReader(path_, Require(name, "a map"), Key(name)); }
+  MapReader Sub(const std::string& name) { return MapReader(path_, Require(name, "a map"), Key(name), numeric_); }
   void Finish() const {
     for (const std::string& name : order_) {
       if (!used_.count(name)) throw InputError(path_, 0, 0, Key(name), "unknown key");
@@ -139,23 +146,66 @@ class MapReader {
   std::map<std::string, cv::FileNode> nodes_;
   std::vector<std::string> order_;
   std::set<std::string> used_;
+  std::map<std::string, int>* numeric_;  // every numeric key of the file read so far, its count
+
+  void Record(const std::string& name, int count) {
+    if (numeric_) (*numeric_)[Key(name)] = count;
+  }
 };
 
-// The old CONCIC III parameter schema's top-level keys and where their values live now.
-void RejectOldSchema(const std::string& path, const MapReader& top) {
-  static const std::map<std::string, std::string> kOld = {
-      {"geometry", "geometry.* is now per unit: wheels.<unit>.radius_m, wheels.<unit>.position_m "
-                   "(half track, castor base), wheels.<castor>.offset_m (trail) and body.centre_height_m"},
-      {"wheel", "wheel.* is now per unit: wheels.<unit>.mass_kg, .spin_inertia_kgm2, .yaw_inertia_kgm2"},
-      {"drive", "drive.<side>.* is now drives.<motor>.* (the same keys), named by the units' drive: entries"},
-  };
+// The first leaf below `n` as a dotted name ("geometry" + ".wheel_radius_m").
+std::string FirstLeaf(const cv::FileNode& n, const std::string& prefix) {
+  if (!n.isMap() || n.size() == 0) return prefix;
+  const cv::FileNode c = *n.begin();
+  return FirstLeaf(c, prefix + "." + c.name());
+}
+
+// A file of the old CONCIC III parameter schema: its first old key, named in this schema.
+void RejectOldSchema(const std::string& path, MapReader& top) {
   for (const std::string& name : top.Order()) {
-    const auto it = kOld.find(name);
-    if (it != kOld.end()) {
-      throw InputError(path, 0, 0, name,
-                       "old CONCIC III parameter schema: " + it->second +
-                           " (datasets/robots/concic3.yaml is the nominal set in this schema; see datasets/robots/README.md)");
+    if (name == "geometry" || name == "wheel" || name == "drive" || name == "site") {
+      const std::string key = FirstLeaf(top.Node(name), name);
+      throw InputError(path, 0, 0, key, OldSchemaMessage(key));
     }
+  }
+}
+
+// The `std` map: every leaf a numeric key of the file, with as many non-negative values.
+void ReadStd(const std::string& path, const cv::FileNode& n, const std::string& prefix,
+             const std::map<std::string, int>& numeric, std::map<std::string, std::vector<double>>* out) {
+  const std::string shown = "std" + (prefix.empty() ? "" : "." + prefix);
+  if (!n.isMap()) throw InputError(path, 0, 0, shown, "expected a map, got " + TypeName(n));
+  std::set<std::string> seen;
+  for (auto it = n.begin(); it != n.end(); ++it) {
+    const cv::FileNode c = *it;
+    const std::string key = prefix.empty() ? c.name() : prefix + "." + c.name();
+    if (!seen.insert(c.name()).second) throw InputError(path, 0, 0, "std." + key, "duplicate key");
+    if (c.isMap()) {
+      ReadStd(path, c, key, numeric, out);
+      continue;
+    }
+    const auto k = numeric.find(key);
+    if (k == numeric.end()) throw InputError(path, 0, 0, "std." + key, "names no numeric key of the description");
+    std::vector<double> v;
+    if (k->second == 1) {
+      if (!(c.isInt() || c.isReal())) throw InputError(path, 0, 0, "std." + key, "expected a number, got " + TypeName(c));
+      v.push_back(c.isInt() ? static_cast<double>(static_cast<int>(c)) : static_cast<double>(c));
+    } else {
+      if (!c.isSeq() || static_cast<int>(c.size()) != k->second) {
+        throw InputError(path, 0, 0, "std." + key, "expected a sequence of " + std::to_string(k->second) + " numbers");
+      }
+      for (auto e = c.begin(); e != c.end(); ++e) {
+        const cv::FileNode x = *e;
+        if (!(x.isInt() || x.isReal())) throw InputError(path, 0, 0, "std." + key, "expected numbers, got " + TypeName(x));
+        v.push_back(x.isInt() ? static_cast<double>(static_cast<int>(x)) : static_cast<double>(x));
+      }
+    }
+    for (double x : v) {
+      if (!std::isfinite(x) || x < 0) {
+        throw InputError(path, 0, 0, "std." + key, "standard deviation " + Show(x) + " is not a finite number >= 0");
+      }
+    }
+    (*out)[key] = std::move(v);
   }
 }
 
@@ -212,7 +262,8 @@ RobotFile ReadRobotDescription(const std::string& path) {
   OpenStructuredFile(path, IsJson(path), &fs);
   const cv::FileNode root = fs.root();
   if (root.isNone() || (root.isMap() && root.size() == 0)) throw InputError(path, 0, 0, "", "empty robot description");
-  MapReader top(path, root, "");
+  std::map<std::string, int> numeric;
+  MapReader top(path, root, "", &numeric);
   RejectOldSchema(path, top);
   RobotFile out;
   robot::RobotDescription<double>& d = out.model;
@@ -220,7 +271,17 @@ RobotFile ReadRobotDescription(const std::string& path) {
   if (out.robot.empty()) throw InputError(path, 0, 0, "robot", "must not be empty");
   d.name = out.robot;
   if (top.Has("description")) out.description = top.String("description");
-  d.gravity_mps2 = top.Number("gravity_mps2", 0, 100, robot::kStandardGravity_mps2);
+  if (top.Has("gravity_mps2")) {
+    const Domain& g = kSiteGravityDomain_mps2;
+    const double v = top.NumberOf("gravity_mps2", top.Node("gravity_mps2"), -kInf, kInf);
+    if (!g.Contains(v)) {
+      throw InputError(path, 0, 0, "gravity_mps2",
+                       "value " + Show(v) + " outside the range of local gravity on the Earth's surface [" +
+                           Show(g.lower) + ", " + Show(g.upper) + "] m/s^2 (standard gravity " +
+                           Show(robot::kStandardGravity_mps2) + ")");
+    }
+    d.gravity_mps2 = v;
+  }
 
   {
     MapReader b = top.Sub("body");
@@ -331,7 +392,12 @@ RobotFile ReadRobotDescription(const std::string& path) {
   if (top.Has("load")) {
     MapReader l = top.Sub("load");
     d.load.present = l.Flag("present");
-    if (d.load.present) {
+    // Required with a load; without one, all or none (kept for a job that hangs the load back on).
+    const bool values = d.load.present || l.Has("mass_kg");
+    d.load.mass_kg = d.load.arm_length_m = d.load.pivot_height_m = d.load.pivot_offset_m = 0;
+    d.load.inertia_kgm2 = {0, 0, 0};
+    d.load.pivot_damping_Nms = 0;
+    if (values) {
       d.load.mass_kg = l.Number("mass_kg", 0, 1e4);
       d.load.arm_length_m = l.Number("arm_length_m", 0, 10);
       d.load.pivot_height_m = l.Number("pivot_height_m", -10, 10);
@@ -343,8 +409,6 @@ RobotFile ReadRobotDescription(const std::string& path) {
     l.Finish();
   } else {
     d.load.present = false;
-  }
-  if (!d.load.present) {
     d.load.mass_kg = d.load.arm_length_m = d.load.pivot_height_m = d.load.pivot_offset_m = 0;
     d.load.inertia_kgm2 = {0, 0, 0};
     d.load.pivot_damping_Nms = 0;
@@ -369,6 +433,7 @@ RobotFile ReadRobotDescription(const std::string& path) {
   out.sensors = cfg.sensors;
   out.disturbance = cfg.disturbance;
   out.control = cfg.control;
+  if (top.Has("std")) ReadStd(path, top.Node("std"), "", numeric, &out.std);
   top.Finish();
 
   robot::DescriptionProblem prob;
@@ -378,6 +443,298 @@ RobotFile ReadRobotDescription(const std::string& path) {
     throw InputError(path, 0, 0, key, who + prob.message);
   }
   return out;
+}
+
+std::vector<NewName> NewNamesOfOldKey(const std::string& old_key) {
+  const auto starts = [&](const char* p) { return old_key.rfind(p, 0) == 0; };
+  const auto rest = [&](const char* p) { return old_key.substr(std::string(p).size()); };
+  const auto units = [&](std::initializer_list<const char*> names, const std::string& leaf, int element) {
+    std::vector<NewName> v;
+    for (const char* n : names) v.push_back({"wheels." + std::string(n) + "." + leaf, element});
+    return v;
+  };
+  if (old_key == "geometry.wheel_radius_m") return units({"left", "right", "front", "rear"}, "radius_m", -1);
+  if (old_key == "geometry.half_track_m") return units({"left", "right"}, "position_m", 1);
+  if (old_key == "geometry.centre_height_m") return {{"body.centre_height_m", -1}};
+  if (old_key == "geometry.castor_base_m") return units({"front", "rear"}, "position_m", 0);
+  if (old_key == "geometry.castor_trail_m") return units({"front", "rear"}, "offset_m", -1);
+  if (old_key == "wheel.mass_kg" || old_key == "wheel.spin_inertia_kgm2" || old_key == "wheel.yaw_inertia_kgm2") {
+    return units({"left", "right"}, rest("wheel."), -1);
+  }
+  if (starts("drive.left.") || starts("drive.right.")) return {{"drives." + rest("drive."), -1}};
+  if (old_key == "site.gravity_mps2") return {{"gravity_mps2", -1}};
+  if (old_key == "robot" || old_key == "description" || starts("body.") || starts("load.") || starts("tire.") ||
+      starts("sensors.") || starts("disturbance.") || starts("control.")) {
+    return {{old_key, -1}};
+  }
+  return {};
+}
+
+std::string OldSchemaMessage(const std::string& old_key) {
+  const std::vector<NewName> names = NewNamesOfOldKey(old_key);
+  std::string now;
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    now += (k ? (k + 1 == names.size() ? " and " : ", ") : "") + std::string("'") + names[k].key +
+           (names[k].element >= 0 ? "[" + std::to_string(names[k].element) + "]" : "") + "'";
+  }
+  return "old CONCIC III parameter schema: " +
+         (now.empty() ? "this key has no place in the robot-description schema"
+                      : "'" + old_key + "' is now " + now + " in the robot-description schema") +
+         "; convert the file with `wmrid convert-params --in OLD --out NEW` (datasets/robots/README.md)";
+}
+
+namespace {
+
+std::string RealText(double v, const std::string& key) {
+  if (!std::isfinite(v)) throw std::invalid_argument("FormatRobotDescription: '" + key + "' is not finite");
+  std::string s = FormatNumber(v);
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string RealsText(const double* v, int n, const std::string& key) {
+  if (n == 1) return RealText(v[0], key);
+  std::string s = "[";
+  for (int j = 0; j < n; ++j) s += (j ? ", " : "") + RealText(v[j], key);
+  return s + "]";
+}
+
+std::string QuotedText(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          throw std::invalid_argument("FormatRobotDescription: control character in a string");
+        }
+        out += c;
+    }
+  }
+  return out + "\"";
+}
+
+struct TextNode {
+  std::string name;
+  std::string value;  // leaves only
+  std::vector<TextNode> children;
+};
+
+void Insert(TextNode& root, const std::string& dotted, const std::string& value) {
+  TextNode* at = &root;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = dotted.find('.', start);
+    const std::string part = dotted.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    TextNode* next = nullptr;
+    for (TextNode& ch : at->children) {
+      if (ch.name == part) next = &ch;
+    }
+    if (!next) {
+      at->children.push_back({part, "", {}});
+      next = &at->children.back();
+    }
+    at = next;
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  at->value = value;
+}
+
+void EmitYaml(const TextNode& n, int depth, std::string* out) {
+  for (const TextNode& ch : n.children) {
+    out->append(2 * depth, ' ');
+    if (ch.children.empty()) {
+      *out += ch.name + ": " + ch.value + "\n";
+    } else {
+      *out += ch.name + ":\n";
+      EmitYaml(ch, depth + 1, out);
+    }
+  }
+}
+
+void EmitJson(const TextNode& n, int depth, std::string* out) {
+  *out += "{\n";
+  for (std::size_t i = 0; i < n.children.size(); ++i) {
+    const TextNode& ch = n.children[i];
+    out->append(2 * (depth + 1), ' ');
+    *out += "\"" + ch.name + "\": ";
+    if (ch.children.empty()) {
+      *out += ch.value;
+    } else {
+      EmitJson(ch, depth + 1, out);
+    }
+    *out += i + 1 < n.children.size() ? ",\n" : "\n";
+  }
+  out->append(2 * depth, ' ');
+  *out += "}";
+}
+
+// The file's leaves in the reader's order, and the numeric ones' element counts.
+struct Leaves {
+  std::vector<std::pair<std::string, std::string>> text;
+  std::map<std::string, int> numeric;
+  void Str(const std::string& k, const std::string& v) { text.emplace_back(k, QuotedText(v)); }
+  // A non-finite value is an error only if it is written (a partial file's other fields may be unset).
+  void Num(const std::string& k, const double* v, int n) {
+    bool finite = true;
+    for (int j = 0; j < n; ++j) finite &= std::isfinite(v[j]);
+    text.emplace_back(k, finite ? RealsText(v, n, k) : std::string());
+    numeric[k] = n;
+  }
+  void Num(const std::string& k, double v) { Num(k, &v, 1); }
+};
+
+bool SameTire(const robot::TireFriction<double>& a, const robot::TireFriction<double>& b) {
+  return a.rolling_coefficient == b.rolling_coefficient && a.speed_coefficient_s_per_m == b.speed_coefficient_s_per_m;
+}
+
+Leaves DescriptionLeaves(const RobotFile& f) {
+  const robot::RobotDescription<double>& d = f.model;
+  Leaves L;
+  L.Str("robot", f.robot);
+  if (!f.description.empty()) L.Str("description", f.description);
+  if (d.gravity_mps2 != robot::kStandardGravity_mps2) L.Num("gravity_mps2", d.gravity_mps2);
+  L.Num("body.mass_kg", d.body.mass_kg);
+  L.Num("body.yaw_inertia_kgm2", d.body.yaw_inertia_kgm2);
+  L.Num("body.centre_height_m", d.body.centre_height_m);
+  L.Num("body.centre_of_mass_m", d.body.com_m.data(), 3);
+  const auto owns = [&](std::size_t k) { return k < f.own_tire.size() && f.own_tire[k]; };
+  const robot::TireFriction<double>* shared = nullptr;
+  for (std::size_t k = 0; k < d.units.size() && !shared; ++k) {
+    if (!owns(k)) shared = &d.units[k].tire;
+  }
+  if (shared) {
+    L.Num("tire.rolling_coefficient", shared->rolling_coefficient);
+    L.Num("tire.speed_coefficient_s_per_m", shared->speed_coefficient_s_per_m);
+  }
+  for (std::size_t k = 0; k < d.units.size(); ++k) {
+    const robot::WheelUnit<double>& u = d.units[k];
+    const std::string w = "wheels." + u.name + ".";
+    L.Str(w + "type", robot::UnitTypeName(u.type));
+    const double pos[2] = {u.x_m, u.y_m};
+    L.Num(w + "position_m", pos, 2);
+    if (robot::HasFixedHeading(u.type) && u.heading_rad != 0) L.Num(w + "heading_rad", u.heading_rad);
+    L.Num(w + "radius_m", u.radius_m);
+    if (robot::IsSteered(u.type) || u.type == UnitType::kCastor) L.Num(w + "offset_m", u.offset_m);
+    if (robot::HasFixedHeading(u.type)) {
+      L.Num(w + "mass_kg", u.mass_kg);
+      L.Num(w + "spin_inertia_kgm2", u.spin_inertia_kgm2);
+      L.Num(w + "yaw_inertia_kgm2", u.yaw_inertia_kgm2);
+    }
+    if (u.drive >= 0) L.Str(w + "drive", d.drive_names.at(u.drive));
+    if (u.steer >= 0) L.Str(w + "steer", d.drive_names.at(u.steer));
+    if (owns(k) || !shared || !SameTire(u.tire, *shared)) {
+      L.Num(w + "tire.rolling_coefficient", u.tire.rolling_coefficient);
+      L.Num(w + "tire.speed_coefficient_s_per_m", u.tire.speed_coefficient_s_per_m);
+    }
+    if (u.type == UnitType::kSlipping) {
+      L.Num(w + "lateral_friction.coulomb_coefficient", u.lateral.coulomb_coefficient);
+      L.Num(w + "lateral_friction.viscous_Ns_per_m", u.lateral.viscous_Ns_per_m);
+      L.Num(w + "lateral_friction.smoothing_speed_mps", u.lateral.smoothing_speed_mps);
+    }
+  }
+  const LoadParams<double>& l = d.load;
+  L.text.emplace_back("load.present", l.present ? "true" : "false");
+  const bool any = l.mass_kg != 0 || l.arm_length_m != 0 || l.pivot_height_m != 0 || l.pivot_offset_m != 0 ||
+                   l.inertia_kgm2[0] != 0 || l.inertia_kgm2[1] != 0 || l.inertia_kgm2[2] != 0 ||
+                   l.pivot_damping_Nms != 0;
+  if (l.present || any) {
+    L.Num("load.mass_kg", l.mass_kg);
+    L.Num("load.arm_length_m", l.arm_length_m);
+    L.Num("load.pivot_height_m", l.pivot_height_m);
+    L.Num("load.pivot_offset_m", l.pivot_offset_m);
+    L.Num("load.inertia_kgm2", l.inertia_kgm2.data(), 3);
+    L.Num("load.pivot_damping_Nms", l.pivot_damping_Nms);
+  }
+  for (std::size_t m = 0; m < d.drives.size(); ++m) {
+    const DriveParams<double>& e = d.drives[m];
+    const std::string p = "drives." + d.drive_names.at(m) + ".";
+    L.Num(p + "torque_constant_Nm_per_A", e.torque_constant_Nm_per_A);
+    L.Num(p + "noload_current_A.forward", e.noload_forward_A.data(), 3);
+    L.Num(p + "noload_current_A.reverse", e.noload_reverse_A.data(), 3);
+    L.Num(p + "amplifier.gain_A_per_V", e.amplifier_gain_A_per_V);
+    L.Num(p + "amplifier.offset_A", e.amplifier_offset_A);
+    L.Num(p + "amplifier.peak_current_A", e.peak_current_A);
+    L.Num(p + "amplifier.continuous_current_A", e.continuous_current_A);
+    L.Num(p + "gear_ratio", e.gear_ratio);
+    L.Num(p + "armature_resistance_ohm", e.armature_resistance_ohm);
+    L.Num(p + "stiction_torque_Nm", e.stiction_torque_Nm);
+  }
+  RobotConfig cfg;
+  cfg.sensors = f.sensors;
+  cfg.disturbance = f.disturbance;
+  cfg.control = f.control;
+  ForEachConfig(cfg, [&](const char* name, const double* v, int n, Domain) { L.Num(name, v, n); });
+  return L;
+}
+
+}  // namespace
+
+std::string FormatRobotDescription(const RobotFile& file, const std::string& ext,
+                                   const std::vector<std::string>* only_keys) {
+  std::string e = Lower(ext);
+  if (!e.empty() && e.front() == '.') e.erase(0, 1);
+  if (e != "yaml" && e != "yml" && e != "json") {
+    throw std::invalid_argument("FormatRobotDescription: unsupported extension '" + ext + "'");
+  }
+  const Leaves L = DescriptionLeaves(file);
+  const auto wanted = [&](const std::string& key) {
+    if (!only_keys || key == "robot") return true;
+    for (const std::string& k : *only_keys) {
+      if (key == k || key.rfind(k + ".", 0) == 0) return true;
+    }
+    return false;
+  };
+  if (only_keys) {
+    for (const std::string& k : *only_keys) {
+      if (k == "description" || k == "gravity_mps2") continue;  // written when set
+      bool found = false;
+      for (const auto& [key, text] : L.text) found |= key == k || key.rfind(k + ".", 0) == 0;
+      if (!found) throw std::invalid_argument("FormatRobotDescription: unknown key '" + k + "'");
+    }
+  }
+  TextNode root;
+  for (const auto& [key, text] : L.text) {
+    if (!wanted(key)) continue;
+    if (text.empty()) throw std::invalid_argument("FormatRobotDescription: '" + key + "' is not finite");
+    Insert(root, key, text);
+  }
+  for (const auto& [key, values] : file.std) {
+    const auto it = L.numeric.find(key);
+    if (it == L.numeric.end()) throw std::invalid_argument("FormatRobotDescription: std of unknown key '" + key + "'");
+    if (static_cast<int>(values.size()) != it->second) {
+      throw std::invalid_argument("FormatRobotDescription: std of '" + key + "' has the wrong size");
+    }
+    for (double v : values) {
+      if (!(v >= 0) || !std::isfinite(v)) throw std::invalid_argument("FormatRobotDescription: std of '" + key + "' is invalid");
+    }
+  }
+  for (const auto& [key, text] : L.text) {  // std in the file's order
+    const auto it = file.std.find(key);
+    if (it != file.std.end() && wanted(key)) Insert(root, "std." + key, RealsText(it->second.data(), it->second.size(), key));
+  }
+  std::string out;
+  if (e == "json") {
+    EmitJson(root, 0, &out);
+    out += "\n";
+  } else {
+    out = "%YAML:1.0\n---\n";
+    EmitYaml(root, 0, &out);
+  }
+  return out;
+}
+
+void WriteRobotDescription(const std::string& path, const RobotFile& file, const std::vector<std::string>* only_keys) {
+  const auto slash = path.find_last_of('/');
+  const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
+  const auto dot = base.find_last_of('.');
+  const std::string ext = dot == std::string::npos ? "" : base.substr(dot + 1);
+  (void)IsJson(path);  // InputError for an unsupported extension
+  WriteFileAtomic(path, FormatRobotDescription(file, ext, only_keys));
 }
 
 }  // namespace wmrid

@@ -5,7 +5,7 @@ import pytest
 import wmrid
 
 
-@pytest.mark.parametrize("path", ["datasets/robots/concic3.yaml", "datasets/robots/tricycle.yaml",
+@pytest.mark.parametrize("path", ["datasets/concic3/nominal.yaml", "datasets/robots/tricycle.yaml",
                                   "datasets/robots/differential_drive.yaml", "datasets/robots/omni.yaml",
                                   "datasets/robots/skid_steer_4w.yaml"])
 def test_mass_matrix_is_symmetric_positive_definite_and_inverse_undoes_forward(path):
@@ -32,7 +32,7 @@ def test_mass_matrix_is_symmetric_positive_definite_and_inverse_undoes_forward(p
 
 
 def test_concic3_speeds_are_named_and_the_loads_at_rest_carry_the_weight():
-    r = wmrid.Robot("datasets/robots/concic3.yaml")
+    r = wmrid.Robot("datasets/concic3/nominal.yaml")
     assert r.speed_names[:2] == ["u1_forward_mps", "u6_yaw_radps"]
     n = len(r.speed_names)
     loads = r.wheel_loads({}, [0.0] * n, [0.0] * n)

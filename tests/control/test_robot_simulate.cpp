@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "cli_util.hpp"
+#include "wmrid/datasets/shipped_robots.hpp"
 #include "wmrid/control/robot_jobs.hpp"
 #include "wmrid/datasets/error.hpp"
 #include "wmrid/datasets/robot_log.hpp"
@@ -49,7 +50,7 @@ control::SimulateRobotRequest Request(const std::string& path, int samples) {
 TEST(SimulateRobot, EveryShippedDescriptionMovesAndItsLogReadsBackBitForBit) {
   for (const char* name : {"concic3", "differential_drive", "tricycle", "omni", "skid_steer_4w"}) {
     SCOPED_TRACE(name);
-    const std::string path = std::string("datasets/robots/") + name + ".yaml";
+    const std::string path = ShippedRobotPath(name);
     const control::SimulateRobotResult r = control::SimulateRobot(Request(path, 50));
     ASSERT_EQ(r.log.size(), 50u);
     EXPECT_GT(std::hypot(r.x_m, r.y_m), 0.05) << "the robot did not move";

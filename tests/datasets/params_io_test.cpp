@@ -1,6 +1,7 @@
 #include "wmrid/datasets/params_io.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <cstring>
 #include <random>
 
@@ -18,6 +19,9 @@ using test::ScratchDir;
 const std::string kYaml = "tests/data/datasets/params_complete.yaml";
 const std::string kJson = "tests/data/datasets/params_complete.json";
 const std::string kOverlay = "tests/data/datasets/calibration_overlay.yaml";
+const std::string kOldYaml = "tests/data/datasets/params_old_schema.yaml";
+const std::string kOldJson = "tests/data/datasets/params_old_schema.json";
+const std::string kOldOverlay = "tests/data/datasets/calibration_overlay_old_schema.yaml";
 
 // Every number of a config, in schema order.
 std::vector<double> Flatten(const RobotConfig& c) {
@@ -66,6 +70,9 @@ RobotConfig RandomConfig(std::uint64_t seed) {
   c.physical.right.continuous_current_A = c.physical.right.peak_current_A / 3;
   c.sensors.wheel_encoder_lines = 1024;  // integral values must stay doubles too
   c.physical.body.mass_kg = 99999.99999999999;
+  // The description's checks (FindProblem): a wheel centre below G, castors with a trail.
+  c.physical.geometry.centre_height_m = c.physical.geometry.wheel_radius_m + c.physical.geometry.centre_height_m;
+  c.physical.geometry.castor_trail_m = 1e-3 + c.physical.geometry.castor_trail_m;
   return c;
 }
 
@@ -139,8 +146,9 @@ TEST(Params, OutputIsReadableByPlainFileStorageToo) {
     WriteParams(p, ReadParams(kYaml), nullptr);
     cv::FileStorage fs(p, cv::FileStorage::READ);
     ASSERT_TRUE(fs.isOpened()) << ext;
-    EXPECT_EQ(static_cast<double>(fs["geometry"]["wheel_radius_m"]), 0.075) << ext;
-    EXPECT_EQ(static_cast<double>(fs["drive"]["left"]["noload_current_A"]["forward"][2]), -0.0004) << ext;
+    EXPECT_EQ(static_cast<double>(fs["wheels"]["front"]["radius_m"]), 0.075) << ext;
+    EXPECT_EQ(static_cast<double>(fs["wheels"]["right"]["position_m"][1]), -0.25) << ext;
+    EXPECT_EQ(static_cast<double>(fs["drives"]["left"]["noload_current_A"]["forward"][2]), -0.0004) << ext;
     EXPECT_EQ(static_cast<std::string>(fs["robot"]), "concic3") << ext;
   }
 }
@@ -160,7 +168,7 @@ TEST(Params, PartialFileAndOverlay) {
     const std::string p = dir.File("fit." + ext);
     WriteParams(p, fitted, &std, &keys);
     // A partial file is not a complete one.
-    ExpectInputError([&] { ReadParams(p); }, {p, 0, 0, "load.present", "missing"});
+    ExpectInputError([&] { ReadParams(p); }, {p, 0, 0, "body", "missing"});
     RobotConfig c = base;
     ParamStd out;
     out.std["body.yaw_inertia_kgm2"] = {0.5};
@@ -191,13 +199,19 @@ TEST(Params, OverlayIsRevalidatedAndAtomic) {
   ScratchDir dir;
   const RobotConfig base = ReadParams(kYaml);
   RobotConfig c = base;
-  const std::string p = dir.Write("o.yaml", "drive:\n  right:\n    amplifier:\n      continuous_current_A: 30\n");
+  const std::string p = dir.Write("o.yaml", "drives:\n  right:\n    amplifier:\n      continuous_current_A: 30\n");
   ExpectInputError([&] { ApplyParamOverlay(p, c); },
-                   {p, 0, 0, "drive.right.amplifier.continuous_current_A", "exceeds the peak current 25"});
+                   {p, 0, 0, "drives.right.amplifier.continuous_current_A", "exceeds the peak current 25"});
   ExpectSameBits(c, base);
   const std::string q = dir.Write("u.yaml", "tire: {rolling_coefficient: 0.02, grip: 1}\n");
   ExpectInputError([&] { ApplyParamOverlay(q, c); }, {q, 0, 0, "tire.grip", "unknown key"});
   ExpectSameBits(c, base);
+  // A unit's value is shared between units by the CONCIC III model: only in a complete file.
+  const std::string w = dir.Write("w.yaml", "wheels:\n  left:\n    mass_kg: 3.0\n");
+  ExpectInputError([&] { ApplyParamOverlay(w, c); }, {w, 0, 0, "wheels.left.mass_kg", "shares it between units"});
+  const std::string h = dir.Write("h.yaml", "body:\n  centre_height_m: 0.4\n");
+  ApplyParamOverlay(h, c);
+  EXPECT_EQ(c.physical.geometry.centre_height_m, 0.4);
 }
 
 TEST(Params, Extension) {
@@ -220,11 +234,11 @@ TEST(Params, UnreadableEmptyAndMalformedFiles) {
     ExpectInputError([&] { ReadParams(e); }, {e, 0, 0, "", "empty file"});
   }
   // Lines are those of the file as written, without the directive the reader adds.
-  const std::string y = dir.Write("bad.yaml", "robot: \"concic3\"\ngeometry:\n  wheel_radius_m: 0.1\n half_track_m: 2\n");
+  const std::string y = dir.Write("bad.yaml", "robot: \"concic3\"\nbody:\n  mass_kg: 0.1\n yaw_inertia_kgm2: 2\n");
   ExpectInputError([&] { ReadParams(y); }, {y, 4, 0, "", "malformed YAML"});
   const std::string y2 = dir.Write("bad2.yaml", "%YAML:1.0\n---\nrobot: [1, 2\n");
   ExpectInputError([&] { ReadParams(y2); }, {y2, 3, 0, "", "malformed YAML: Missing , between the elements"});
-  const std::string j = dir.Write("bad.json", "{\n  \"robot\": \"concic3\",\n  \"geometry\": {\"wheel_radius_m\" 0.1}\n}\n");
+  const std::string j = dir.Write("bad.json", "{\n  \"robot\": \"concic3\",\n  \"body\": {\"mass_kg\" 0.1}\n}\n");
   ExpectInputError([&] { ReadParams(j); }, {j, 3, 0, "", "malformed JSON"});
   const std::string j2 = dir.Write("arr.json", "\n[1, 2]\n");
   ExpectInputError([&] { ReadParams(j2); }, {j2, 2, 0, "", "expected a JSON object"});
@@ -248,14 +262,15 @@ TEST(Params, NothingIsPrintedOnErrors) {
 TEST(Params, MissingKeys) {
   ScratchDir dir;
   const std::string text = test::ReadAll(kYaml);
-  const std::string p = dir.Write("m.yaml", Replace(text, "  castor_base_m: 0.4\n", ""));
-  ExpectInputError([&] { ReadParams(p); }, {p, 0, 0, "geometry.castor_base_m", "missing"});
+  const std::string p = dir.Write("m.yaml", Replace(text, "    radius_m: 0.075\n    mass_kg: 12.1\n", "    mass_kg: 12.1\n"));
+  ExpectInputError([&] { ReadParams(p); }, {p, 0, 0, "wheels.left.radius_m", "missing"});
   const std::string q = dir.Write("r.yaml", Replace(text, "robot: \"concic3\"\n", ""));
   ExpectInputError([&] { ReadParams(q); }, {q, 0, 0, "robot", "missing"});
   const std::string l = dir.Write("l.yaml", Replace(text, "  present: true\n", ""));
   ExpectInputError([&] { ReadParams(l); }, {l, 0, 0, "load.present", "missing"});
+  // sensors, disturbance and control are optional: DESIGN.md §2's values.
   const std::string c = dir.Write("c.yaml", Replace(text, "control:\n  period_s: 0.1\n", ""));
-  ExpectInputError([&] { ReadParams(c); }, {c, 0, 0, "control.period_s", "missing"});
+  EXPECT_EQ(ReadParams(c).control.period_s, ControlParams{}.period_s);
   // description is optional.
   const std::string d = dir.Write("d.yaml", Replace(text, "description: \"datasets test fixture\"\n", ""));
   EXPECT_EQ(ReadParams(d).description, "");
@@ -264,14 +279,14 @@ TEST(Params, MissingKeys) {
 TEST(Params, UnknownKeys) {
   ScratchDir dir;
   const std::string text = test::ReadAll(kYaml);
-  const std::string p = dir.Write("u.yaml", Replace(text, "  castor_base_m: 0.4\n", "  castor_base_m: 0.4\n  castor_base_mm: 400\n"));
-  ExpectInputError([&] { ReadParams(p); }, {p, 0, 0, "geometry.castor_base_mm", "unknown key"});
+  const std::string p = dir.Write("u.yaml", Replace(text, "    radius_m: 0.075\n", "    radius_m: 0.075\n    radius_mm: 75\n"));
+  ExpectInputError([&] { ReadParams(p); }, {p, 0, 0, "wheels.left.radius_mm", "unknown key"});
   const std::string q = dir.Write("t.yaml", text + "colour: \"red\"\n");
   ExpectInputError([&] { ReadParams(q); }, {q, 0, 0, "colour", "unknown key"});
   const std::string r = dir.Write("s.yaml", text + "  robot: \"x\"\n");
-  ExpectInputError([&] { ReadParams(r); }, {r, 0, 0, "std.robot", "unknown key"});
-  const std::string s = dir.Write("d.yaml", Replace(text, "forward: [0.52", "forwards: [0.52"));
-  ExpectInputError([&] { ReadParams(s); }, {s, 0, 0, "drive.left.noload_current_A.forwards", "unknown key"});
+  ExpectInputError([&] { ReadParams(r); }, {r, 0, 0, "std.robot", "names no numeric key"});
+  const std::string s = dir.Write("d.yaml", Replace(text, "forward: [0.52", "forwards: [1, 2, 3]\n      forward: [0.52"));
+  ExpectInputError([&] { ReadParams(s); }, {s, 0, 0, "drives.left.noload_current_A.forwards", "unknown key"});
   const std::string j = dir.Write("u.json", Replace(test::ReadAll(kJson), "\"control\": {", "\"control\": {\"gain\": 2, "));
   ExpectInputError([&] { ReadParams(j); }, {j, 0, 0, "control.gain", "unknown key"});
 }
@@ -279,9 +294,9 @@ TEST(Params, UnknownKeys) {
 TEST(Params, DuplicateKeys) {
   ScratchDir dir;
   const std::string text = test::ReadAll(kYaml);
-  const std::string p = dir.Write("d.yaml", Replace(text, "  mass_kg: 12.1\n", "  mass_kg: 12.1\n  mass_kg: 13\n"));
-  ExpectInputError([&] { ReadParams(p); }, {p, 0, 0, "wheel.mass_kg", "duplicate key"});
-  const std::string j = dir.Write("d.json", Replace(test::ReadAll(kJson), "{\"period_s\": 0.1}", "{\"period_s\": 0.1, \"period_s\": 0.2}"));
+  const std::string p = dir.Write("d.yaml", Replace(text, "    mass_kg: 12.1\n", "    mass_kg: 12.1\n    mass_kg: 13\n"));
+  ExpectInputError([&] { ReadParams(p); }, {p, 0, 0, "wheels.left.mass_kg", "duplicate key"});
+  const std::string j = dir.Write("d.json", Replace(test::ReadAll(kJson), "\"period_s\": 0.1", "\"period_s\": 0.1, \"period_s\": 0.2"));
   ExpectInputError([&] { ReadParams(j); }, {j, 0, 0, "control.period_s", "duplicate key"});
 }
 
@@ -308,6 +323,8 @@ TEST(Params, WrongTypesAndLengths) {
       {"  present: true", "  present: yes", "load.present", "expected 0, 1, true or false"},
       {"  present: true", "  present: 1.0", "load.present", "expected 0, 1, true or false"},
       {"std:\n  body:", "std: 1\nx:\n  body:", "std", "expected a map"},
+      {"position_m: [0, 0.25]", "position_m: [0, 0.25, 1]", "wheels.left.position_m", "got 3 elements"},
+      {"type: drive", "type: wheel", "wheels.left.type", "unknown unit type 'wheel'"},
   };
   for (const Case& k : cases) {
     const std::string p = dir.Write("w.yaml", Replace(text, k.from, k.to));
@@ -322,19 +339,20 @@ TEST(Params, NonFiniteAndOutOfDomain) {
     std::string from, to, key, message;
   };
   const Case cases[] = {
-      {"wheel_radius_m: 0.075", "wheel_radius_m: .nan", "geometry.wheel_radius_m", "value nan is not finite"},
-      {"wheel_radius_m: 0.075", "wheel_radius_m: .inf", "geometry.wheel_radius_m", "value inf is not finite"},
-      {"forward: [0.52,", "forward: [-.inf,", "drive.left.noload_current_A.forward", "element 0: value -inf is not finite"},
-      {"wheel_radius_m: 0.075", "wheel_radius_m: -0.075", "geometry.wheel_radius_m",
-       "value -0.075 outside its domain [0.001, 5]"},
+      {"radius_m: 0.075", "radius_m: .nan", "wheels.left.radius_m", "value nan is not finite"},
+      {"radius_m: 0.075", "radius_m: .inf", "wheels.left.radius_m", "value inf is not finite"},
+      {"forward: [0.52,", "forward: [-.inf,", "drives.left.noload_current_A.forward", "element 0: value -inf is not finite"},
+      {"radius_m: 0.075", "radius_m: -0.075", "wheels.left.radius_m", "value -0.075 outside its domain [1e-04, 10]"},
       {"[0.05, 0.05, 0.01]", "[0.05, -1, 0.01]", "load.inertia_kgm2", "element 1: value -1 outside its domain [0, 10000]"},
       {"dac_bits: 12", "dac_bits: 32", "sensors.dac_bits", "value 32 outside its domain [1, 24]"},
       {"period_s: 0.1", "period_s: 0", "control.period_s", "outside its domain"},
-      {"continuous_current_A: 12.5}", "continuous_current_A: 25.5}", "drive.left.amplifier.continuous_current_A",
-       "continuous current 25.5 exceeds the peak current 25"},
-      {"mass_kg: 0.15", "mass_kg: -0.15", "std.body.mass_kg", "standard deviation -0.15 is negative"},
-      {"mass_kg: 0.15", "mass_kg: .nan", "std.body.mass_kg", "not finite"},
-      {"[0.001, 0.002, 0.003]", "[0.001, 0.002]", "std.load.inertia_kgm2", "got 2 elements"},
+      {"continuous_current_A: 12.5}", "continuous_current_A: 25.5}", "drives.left.amplifier.continuous_current_A",
+       "continuous current exceeds the peak current"},
+      {"mass_kg: 0.15", "mass_kg: -0.15", "std.body.mass_kg", "standard deviation -0.15 is not a finite number >= 0"},
+      {"mass_kg: 0.15", "mass_kg: .nan", "std.body.mass_kg", "not a finite number"},
+      {"[0.001, 0.002, 0.003]", "[0.001, 0.002]", "std.load.inertia_kgm2", "expected a sequence of 3 numbers"},
+      // The CONCIC III layout: one wheel radius, the right wheel the left one's mirror.
+      {"position_m: [0, -0.25]", "position_m: [0, -0.3]", "wheels.right.position_m", "mirror of wheels.left.position_m"},
   };
   for (const Case& k : cases) {
     const std::string p = dir.Write("d.yaml", Replace(text, k.from, k.to));
@@ -368,7 +386,7 @@ TEST(Params, YamlDirectiveAndDocumentMarkerAreOptional) {
 TEST(Params, FormatRejectsBadArguments) {
   const RobotConfig c = ReadParams(kYaml);
   EXPECT_THROW(FormatParams(c, "xml"), std::invalid_argument);
-  const std::vector<std::string> unknown = {"geometry.nothing"};
+  const std::vector<std::string> unknown = {"geometry.nothing"};  // parameter-set names
   EXPECT_THROW(FormatParams(c, "yaml", nullptr, &unknown), std::invalid_argument);
   ParamStd bad;
   bad.std["load.inertia_kgm2"] = {1.0};
@@ -380,6 +398,30 @@ TEST(Params, FormatRejectsBadArguments) {
   n.physical.body.mass_kg = std::nan("");
   EXPECT_THROW(FormatParams(n, "json"), std::invalid_argument);
   EXPECT_NO_THROW(FormatParams(c, ".json"));
+}
+
+// The old schema: rejected naming the old key and its new name; converted value for value.
+TEST(Params, OldSchemaIsNamedAndConvertedValueForValue) {
+  ExpectInputError([] { ReadParams(kOldYaml); }, {kOldYaml, 0, 0, "geometry.wheel_radius_m", "'wheels.left.radius_m'"});
+  ExpectInputError([] { ReadParams(kOldJson); }, {kOldJson, 0, 0, "geometry.wheel_radius_m", "convert-params"});
+  RobotConfig c = ReadParams(kYaml);
+  ExpectInputError([&] { ApplyParamOverlay(kOldOverlay, c); },
+                   {kOldOverlay, 0, 0, "drive.left.amplifier.gain_A_per_V", "is now 'drives.left.amplifier.gain_A_per_V'"});
+  ScratchDir dir;
+  for (const std::string& old : {kOldYaml, kOldJson}) {
+    for (const std::string ext : {"yaml", "json"}) {
+      const std::string out = dir.File("converted." + ext);
+      ConvertOldSchemaParams(old, out);
+      ParamStd got_std, want_std;
+      ExpectSameBits(ReadParams(out, &got_std), ReadParams(kYaml, &want_std));
+      EXPECT_EQ(got_std.std, want_std.std);
+      EXPECT_EQ(ReadOldSchemaParams(old).physical.geometry.half_track_m, 0.25);
+    }
+  }
+  // The old schema lets through a castor without trail, which no description has.
+  const std::string zero = dir.Write("zero.yaml", Replace(test::ReadAll(kOldYaml), "castor_trail_m: 0.03", "castor_trail_m: 0"));
+  ExpectInputError([&] { ConvertOldSchemaParams(zero, dir.File("z.yaml")); }, {zero, 0, 0, "wheels.front.offset_m", "cannot be converted"});
+  EXPECT_FALSE(std::filesystem::exists(dir.File("z.yaml")));
 }
 
 TEST(Params, SchemaMatchesTheTables) {

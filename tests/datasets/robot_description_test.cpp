@@ -10,6 +10,7 @@
 #include "test_util.hpp"
 #include "wmrid/datasets/params_io.hpp"
 #include "wmrid/datasets/robot_description.hpp"
+#include "wmrid/datasets/shipped_robots.hpp"
 #include "wmrid/models/robot/assembly.hpp"
 #include "wmrid/models/robot/from_params.hpp"
 
@@ -21,7 +22,7 @@ const char* kShipped[] = {"concic3", "concic3_truth", "differential_drive", "tri
 TEST(RobotDescription, EveryShippedDescriptionReadsAndAssembles) {
   for (const char* name : kShipped) {
     SCOPED_TRACE(name);
-    const RobotFile f = ReadRobotDescription(std::string("datasets/robots/") + name + ".yaml");
+    const RobotFile f = ReadRobotDescription(ShippedRobotPath(name));
     const auto model = robot::Assemble(f.model);
     EXPECT_GE(model.n, 2);
     EXPECT_FALSE(f.description.empty());
@@ -32,7 +33,7 @@ TEST(RobotDescription, EveryShippedDescriptionReadsAndAssembles) {
             (std::vector<std::string>{"u1_forward_mps", "u2_lateral_mps", "u6_yaw_radps"}));
   EXPECT_EQ(robot::Assemble(ReadRobotDescription("datasets/robots/skid_steer_4w.yaml").model).speed_names,
             (std::vector<std::string>{"u1_forward_mps", "u2_lateral_mps", "u6_yaw_radps"}));
-  EXPECT_EQ(robot::Assemble(ReadRobotDescription("datasets/robots/concic3.yaml").model).speed_names,
+  EXPECT_EQ(robot::Assemble(ReadRobotDescription(ShippedRobotPath("concic3")).model).speed_names,
             (std::vector<std::string>{"u1_forward_mps", "u6_yaw_radps", "u7_swing_radps"}));
 }
 
@@ -51,12 +52,13 @@ TEST(RobotDescription, SkidSteerHasTheIssuesDimensions) {
   EXPECT_DOUBLE_EQ(2 * xmax, 0.6);   // wheelbase
 }
 
-// concic3.yaml and concic3_truth.yaml hold today's nominal.yaml and truth.yaml values.
-TEST(RobotDescription, Concic3FilesEqualTheParameterFiles) {
-  for (auto [desc, params] : {std::pair{"concic3", "nominal"}, std::pair{"concic3_truth", "truth"}}) {
+// The CONCIC III files are descriptions that ReadParams takes as the parameter set: back through
+// DescriptionFromParams they are the same description, field for field.
+TEST(RobotDescription, Concic3FilesAreTheParameterSets) {
+  for (const char* desc : {"concic3", "concic3_truth"}) {
     SCOPED_TRACE(desc);
-    const RobotFile f = ReadRobotDescription(std::string("datasets/robots/") + desc + ".yaml");
-    const RobotConfig c = ReadParams(std::string("datasets/concic3/") + params + ".yaml");
+    const RobotFile f = ReadRobotDescription(ShippedRobotPath(desc));
+    const RobotConfig c = ReadParams(ShippedRobotPath(desc));
     const robot::RobotDescription<double> e = robot::DescriptionFromParams(c.physical);
     const auto& a = f.model;
     EXPECT_EQ(a.body.mass_kg, e.body.mass_kg);
@@ -189,7 +191,7 @@ TEST(RobotDescription, BadDescriptionsNameTheFileUnitAndKey) {
   test::ScratchDir dir;
   for (const BadCase& c : kBad) {
     SCOPED_TRACE(c.name);
-    const std::string base = test::ReadAll(std::string("datasets/robots/") + c.base + ".yaml");
+    const std::string base = test::ReadAll(ShippedRobotPath(c.base));
     const std::string edited = std::regex_replace(base, std::regex(c.from), c.to, std::regex_constants::format_first_only);
     ASSERT_NE(edited, base) << "the edit did not apply";
     const std::string p = dir.Write(std::string(c.name) + ".yaml", edited);
@@ -198,13 +200,46 @@ TEST(RobotDescription, BadDescriptionsNameTheFileUnitAndKey) {
 }
 
 TEST(RobotDescription, OldParameterSchemaNamesTheNewKeys) {
-  test::ExpectInputError([] { ReadRobotDescription("datasets/concic3/nominal.yaml"); },
-                         {"datasets/concic3/nominal.yaml", 0, 0, "geometry", "wheels.<unit>.radius_m"});
+  const std::string old = "tests/data/datasets/params_old_schema.yaml";
+  test::ExpectInputError([&] { ReadRobotDescription(old); },
+                         {old, 0, 0, "geometry.wheel_radius_m", "is now 'wheels.left.radius_m', 'wheels.right.radius_m'"});
+  test::ExpectInputError([&] { ReadParams(old); }, {old, 0, 0, "geometry.wheel_radius_m", "wmrid convert-params"});
+}
+
+// The writer's output reads back as the same description, for every shipped robot.
+TEST(RobotDescription, WriterRoundTripsEveryShippedRobot) {
+  test::ScratchDir dir;
+  for (const std::string& name : ShippedRobots()) {
+    for (const char* ext : {"yaml", "json"}) {
+      SCOPED_TRACE(name + "." + ext);
+      RobotFile f = ReadRobotDescription(ShippedRobotPath(name));
+      f.std["body.mass_kg"] = {0.5};
+      const std::string p = dir.File(name + "." + ext);
+      WriteRobotDescription(p, f);
+      const RobotFile g = ReadRobotDescription(p);
+      EXPECT_EQ(FormatRobotDescription(g, ext), test::ReadAll(p));
+      EXPECT_EQ(g.std, f.std);
+      ASSERT_EQ(g.model.units.size(), f.model.units.size());
+      for (std::size_t k = 0; k < f.model.units.size(); ++k) {
+        EXPECT_EQ(g.model.units[k].name, f.model.units[k].name);
+        EXPECT_EQ(g.model.units[k].type, f.model.units[k].type);
+        EXPECT_EQ(g.model.units[k].x_m, f.model.units[k].x_m);
+        EXPECT_EQ(g.model.units[k].heading_rad, f.model.units[k].heading_rad);
+        EXPECT_EQ(g.model.units[k].tire.rolling_coefficient, f.model.units[k].tire.rolling_coefficient);
+        EXPECT_EQ(g.model.units[k].lateral.coulomb_coefficient, f.model.units[k].lateral.coulomb_coefficient);
+        EXPECT_EQ(g.model.units[k].drive, f.model.units[k].drive);
+        EXPECT_EQ(g.model.units[k].steer, f.model.units[k].steer);
+      }
+      EXPECT_EQ(g.model.drive_names, f.model.drive_names);
+      EXPECT_EQ(g.model.load.present, f.model.load.present);
+      EXPECT_EQ(g.control.period_s, f.control.period_s);
+    }
+  }
 }
 
 TEST(RobotDescription, ModelErrorsSayWhyTheRobotCannotMove) {
   // The same over-constrained robot built in code, through the model's own check and Assemble.
-  robot::RobotDescription<double> d = ReadRobotDescription("datasets/robots/concic3.yaml").model;
+  robot::RobotDescription<double> d = ReadRobotDescription(ShippedRobotPath("concic3")).model;
   for (int k : {2, 3}) {
     d.units[k].type = robot::UnitType::kFixed;
     d.units[k].heading_rad = 0.5;

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "wmrid/datasets/robot_description.hpp"
+#include "wmrid/datasets/shipped_robots.hpp"
 #include "wmrid/identification/base_parameters.hpp"
 #include "wmrid/models/rng.hpp"
 #include "wmrid/models/robot/assembly.hpp"
@@ -23,7 +24,7 @@ using id::BaseParameterRequest;
 using id::BaseParameterResult;
 
 BaseParameterRequest Request(const std::string& robot) {
-  const RobotFile f = ReadRobotDescription("datasets/robots/" + robot + ".yaml");
+  const RobotFile f = ReadRobotDescription(ShippedRobotPath(robot));
   BaseParameterRequest rq;
   rq.description = f.model;
   rq.own_tire = f.own_tire;

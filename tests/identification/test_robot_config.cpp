@@ -12,6 +12,7 @@
 
 #include "cli_util.hpp"
 #include "wmrid/datasets/robot_description.hpp"
+#include "wmrid/datasets/shipped_robots.hpp"
 #include "wmrid/identification/robot_config.hpp"
 
 namespace wmrid {
@@ -19,7 +20,7 @@ namespace {
 
 using test::RunWmrid;
 
-std::string Path(const std::string& robot) { return "datasets/robots/" + robot + ".yaml"; }
+std::string Path(const std::string& robot) { return ShippedRobotPath(robot); }
 
 id::RobotIdentifyConfig Derive(const std::string& robot) {
   return id::DeriveIdentifyConfig(ReadRobotDescription(Path(robot)), Path(robot));

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "wmrid/datasets/robot_description.hpp"
+#include "wmrid/datasets/shipped_robots.hpp"
 #include "wmrid/models/robot/assembly.hpp"
 #include "wmrid/models/robot/simulate.hpp"
 
@@ -22,7 +23,7 @@ using robot::RobotModel;
 using robot::Vec4;
 
 robot::RobotDescription<double> Load(const std::string& name) {
-  return ReadRobotDescription("datasets/robots/" + name + ".yaml").model;
+  return ReadRobotDescription(ShippedRobotPath(name)).model;
 }
 
 struct RandomState {
@@ -258,7 +259,7 @@ TEST_P(ShippedRobot, MirrorSymmetry) {
 }
 
 TEST_P(ShippedRobot, EnergyBalanceOver20s) {
-  const RobotFile f = ReadRobotDescription("datasets/robots/" + GetParam() + ".yaml");
+  const RobotFile f = ReadRobotDescription(ShippedRobotPath(GetParam()));
   const RobotModel<double> m = robot::Assemble(f.model);
   robot::SimOptions opt;
   opt.abs_tol = opt.rel_tol = 1e-11;

@@ -2,33 +2,52 @@
 ---
 robot: concic3
 description: "CONCIC III nominal parameters: thesis App. B and C, with the documented choices of datasets/concic3/README.md"
-geometry:
-   wheel_radius_m: 0.075
-   half_track_m: 0.25
-   centre_height_m: 0.30
-   castor_base_m: 0.45
-   castor_trail_m: 0.03
 body:
    mass_kg: 148.5
    yaw_inertia_kgm2: 29.41
-wheel:
-   mass_kg: 17.5
-   spin_inertia_kgm2: 0.05696
-   yaw_inertia_kgm2: 0.2326
+   centre_height_m: 0.30
+   centre_of_mass_m: [ 0.0, 0.0, 0.0 ]
+tire:
+   rolling_coefficient: 0.002
+   speed_coefficient_s_per_m: 0.2
+wheels:
+   left:
+      type: drive
+      position_m: [ 0.0, 0.25 ]
+      radius_m: 0.075
+      mass_kg: 17.5
+      spin_inertia_kgm2: 0.05696
+      yaw_inertia_kgm2: 0.2326
+      drive: left
+   right:
+      type: drive
+      position_m: [ 0.0, -0.25 ]
+      radius_m: 0.075
+      mass_kg: 17.5
+      spin_inertia_kgm2: 0.05696
+      yaw_inertia_kgm2: 0.2326
+      drive: right
+   front:
+      type: castor
+      position_m: [ 0.45, 0.0 ]
+      radius_m: 0.075
+      offset_m: 0.03
+   rear:
+      type: castor
+      position_m: [ -0.45, 0.0 ]
+      radius_m: 0.075
+      offset_m: 0.03
 load:
-   present: 1
+   present: true
    mass_kg: 20.0
    arm_length_m: 0.4
    pivot_height_m: 0.65
    pivot_offset_m: 0.0
    inertia_kgm2: [ 0.2022, 0.2022, 0.196 ]
    pivot_damping_Nms: 0.2
-tire:
-   rolling_coefficient: 0.003
-   speed_coefficient_s_per_m: 0.2
-drive:
+drives:
    left:
-      torque_constant_Nm_per_A: 0.1360
+      torque_constant_Nm_per_A: 0.129
       noload_current_A:
          forward: [ 0.6232, 0.0737, -0.0021 ]
          reverse: [ -0.5951, 0.0599, 0.0015 ]
@@ -41,7 +60,7 @@ drive:
       armature_resistance_ohm: 0.602
       stiction_torque_Nm: 0.05
    right:
-      torque_constant_Nm_per_A: 0.1360
+      torque_constant_Nm_per_A: 0.129
       noload_current_A:
          forward: [ 0.5476, 0.0561, -0.0014 ]
          reverse: [ -0.4798, 0.0547, 0.0013 ]
@@ -63,6 +82,6 @@ sensors:
    dac_range_V: 10.0
 disturbance:
    torque_std_Nm: 0.0
-   correlation_time_s: 0.5
+   correlation_time_s: 0.05
 control:
    period_s: 0.1

@@ -2,7 +2,7 @@
 ---
 robot: "concic3"
 description: "bench calibration (wmrid calibrate) of the drives; std: standard errors from ceres::Covariance, (J^T W J)^-1 with the robust loss's IRLS weights W, scaled by the weighted residual variance s^2 = sum(w r^2) / (sum(w) - n_coef)"
-drive:
+drives:
   left:
     torque_constant_Nm_per_A: 0.12876708163190914
     noload_current_A:
@@ -22,7 +22,7 @@ drive:
       offset_A: -0.057251279322541565
       peak_current_A: 24.996
 std:
-  drive:
+  drives:
     left:
       torque_constant_Nm_per_A: 0.00017054429484596395
       noload_current_A:

@@ -1,4 +1,4 @@
 robot: concic3
-drive:
+drives:
   left:
     amplifier: {gain_A_per_V: 2.6, : -0.03}

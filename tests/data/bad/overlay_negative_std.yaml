@@ -1,8 +1,8 @@
 robot: concic3
-drive:
+drives:
   left:
     amplifier: {gain_A_per_V: 2.6}
 std:
-  drive:
+  drives:
     left:
       amplifier: {gain_A_per_V: -0.01}

@@ -1,4 +1,4 @@
 robot: pioneer3dx
-drive:
+drives:
   left:
     amplifier: {gain_A_per_V: 2.6, offset_A: -0.03}

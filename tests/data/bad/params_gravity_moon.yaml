@@ -1,20 +1,42 @@
 %YAML:1.0
 ---
 robot: concic3
-description: "Bad-input corpus: datasets/concic3/truth.yaml with site.gravity_mps2 the Moon's, not a site on the Earth."
-geometry:
-   wheel_radius_m: 0.075
-   half_track_m: 0.25
-   centre_height_m: 0.30
-   castor_base_m: 0.45
-   castor_trail_m: 0.03
+description: "Bad-input corpus: datasets/concic3/truth.yaml with gravity_mps2 the Moon's, not a site on the Earth."
+gravity_mps2: 1.62
 body:
    mass_kg: 123.75
    yaw_inertia_kgm2: 24.508333333333333
-wheel:
-   mass_kg: 14.583333333333334
-   spin_inertia_kgm2: 0.04746666666666667
-   yaw_inertia_kgm2: 0.19383333333333333
+   centre_height_m: 0.30
+tire:
+   rolling_coefficient: 0.004
+   speed_coefficient_s_per_m: 0.4
+wheels:
+   left:
+      type: drive
+      position_m: [ 0.0, 0.25 ]
+      radius_m: 0.075
+      mass_kg: 14.583333333333334
+      spin_inertia_kgm2: 0.04746666666666667
+      yaw_inertia_kgm2: 0.19383333333333333
+      drive: left
+   right:
+      type: drive
+      position_m: [ 0.0, -0.25 ]
+      radius_m: 0.075
+      mass_kg: 14.583333333333334
+      spin_inertia_kgm2: 0.04746666666666667
+      yaw_inertia_kgm2: 0.19383333333333333
+      drive: right
+   front:
+      type: castor
+      position_m: [ 0.45, 0.0 ]
+      radius_m: 0.075
+      offset_m: 0.03
+   rear:
+      type: castor
+      position_m: [ -0.45, 0.0 ]
+      radius_m: 0.075
+      offset_m: 0.03
 load:
    present: 1
    mass_kg: 20.0
@@ -23,10 +45,7 @@ load:
    pivot_offset_m: 0.0
    inertia_kgm2: [ 0.2022, 0.2022, 0.196 ]
    pivot_damping_Nms: 0.2
-tire:
-   rolling_coefficient: 0.004
-   speed_coefficient_s_per_m: 0.4
-drive:
+drives:
    left:
       torque_constant_Nm_per_A: 0.1290
       noload_current_A:
@@ -66,5 +85,3 @@ disturbance:
    correlation_time_s: 0.05
 control:
    period_s: 0.1
-site:
-   gravity_mps2: 1.62

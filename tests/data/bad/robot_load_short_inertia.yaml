@@ -1,6 +1,6 @@
 %YAML:1.0
 ---
-# Bad-input corpus: the load inertia has two of its three entries (datasets/robots/concic3.yaml with one defect).
+# Bad-input corpus: the load inertia has two of its three entries (datasets/concic3/nominal.yaml with one defect).
 robot: concic3
 description: "CONCIC III nominal parameters (datasets/concic3/nominal.yaml in the robot-description schema): thesis App. B and C, with the documented choices of datasets/concic3/README.md"
 body:

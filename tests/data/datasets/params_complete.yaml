@@ -1,18 +1,32 @@
-# A complete parameter file for the datasets tests: every key of DESIGN.md §3. Hand-written,
-# without a %YAML directive, with comments; the values are CONCIC III-like, not the shipped set.
+# A complete CONCIC III parameter file for the datasets tests, in the robot-description schema
+# (datasets/robots/README.md): every key. Hand-written, without a %YAML directive, with comments
+# and flow maps; the values are CONCIC III-like, not the shipped set (params_old_schema.yaml holds
+# the same values in the old schema).
 robot: "concic3"
 description: "datasets test fixture"
-geometry:
-  wheel_radius_m: 0.075
-  half_track_m: 0.25
-  centre_height_m: 0.3
-  castor_base_m: 0.4
-  castor_trail_m: 0.03   # trail of the swivel castors
-body: {mass_kg: 148.5, yaw_inertia_kgm2: 29.41}
-wheel:
-  mass_kg: 12.1
-  spin_inertia_kgm2: 0.35
-  yaw_inertia_kgm2: 0.05
+body: {mass_kg: 148.5, yaw_inertia_kgm2: 29.41, centre_height_m: 0.3}
+tire:
+  rolling_coefficient: 0.015
+  speed_coefficient_s_per_m: 0.05
+wheels:
+  left:
+    type: drive
+    position_m: [0, 0.25]
+    radius_m: 0.075
+    mass_kg: 12.1
+    spin_inertia_kgm2: 0.35
+    yaw_inertia_kgm2: 0.05
+    drive: left
+  right:
+    type: drive
+    position_m: [0, -0.25]
+    radius_m: 0.075
+    mass_kg: 12.1
+    spin_inertia_kgm2: 0.35
+    yaw_inertia_kgm2: 0.05
+    drive: right
+  front: {type: castor, position_m: [0.4, 0], radius_m: 0.075, offset_m: 0.03}   # swivel castor
+  rear: {type: castor, position_m: [-0.4, 0], radius_m: 0.075, offset_m: 0.03}
 load:
   present: true
   mass_kg: 20
@@ -21,10 +35,7 @@ load:
   pivot_offset_m: 0
   inertia_kgm2: [0.05, 0.05, 0.01]
   pivot_damping_Nms: 0.1
-tire:
-  rolling_coefficient: 0.015
-  speed_coefficient_s_per_m: 0.05
-drive:
+drives:
   left:
     torque_constant_Nm_per_A: 1.2
     noload_current_A:

@@ -1,20 +1,18 @@
-// Parameter files of DESIGN.md §3: YAML (.yaml, .yml) or JSON (.json), read through
-// cv::FileStorage, nested by the dotted names of the schema tables ForEachPhysical() and
-// ForEachConfig() in models/params.hpp (the only place the keys are listed). 3-vectors are
-// sequences. Top level: `robot` (string, required), `description` (optional string),
-// `load.present` (0/1 or true/false), and an optional `std` map mirroring the same names.
-//
-// OpenCV 4.6 rejects YAML without a `%YAML:1.0` directive; the reader adds it when absent, so
-// hand-written files need none. The writer emits the text itself (shortest round-trip numbers,
-// which FileStorage's writer does not give) with the directive, so plain cv::FileStorage reads
-// its output too. Integers in a file are read by FileStorage as 32-bit ints: the writer never
-// emits a number without '.' or 'e', so a written value re-reads as the same double.
+// Parameter files of the CONCIC III model (models/params.hpp, DESIGN.md §3) in the robot-description
+// schema (robot_description.hpp, datasets/robots/README.md): the layout of models/robot/
+// from_params.hpp (drive wheels left/right, castors front/rear, drives left/right). RobotConfig and
+// ParamStd keep the parameter set's dotted names (ForEachPhysical, the identification's vocabulary);
+// the files carry the description's (`drives.left.*`, `wheels.left.radius_m`, ...), mapped in one
+// place, NewNamesOfOldKey. A file of the old schema (geometry.*, wheel.*, drive.*, site.*) is an
+// InputError naming its first old key and the new name, and `wmrid convert-params` converts it.
+// Files are written whole and read back as the same doubles (robot_description.hpp's writer).
 #pragma once
 
 #include <map>
 #include <string>
 #include <vector>
 
+#include "wmrid/datasets/robot_description.hpp"
 #include "wmrid/models/params.hpp"
 
 namespace wmrid {
@@ -24,17 +22,19 @@ struct ParamStd {
   std::map<std::string, std::vector<double>> std;
 };
 
-// A complete file: every key of the schema is required. Throws InputError naming the file and the
-// key (or the line, for a malformed file).
+// A complete description of the CONCIC III layout. Throws InputError naming the file and the key
+// (or the line, for a malformed file), also for a robot of another layout.
 RobotConfig ReadParams(const std::string& path, ParamStd* std_out = nullptr);
 
 // A partial file (e.g. calibration output) over `config`: keys present overwrite, unknown keys are
-// errors, and the result is re-validated. `config` is left unchanged when it throws. Standard
+// errors, and the result is re-validated. Only names that hold one parameter by themselves may
+// appear (drives.*, body.*, load.*, tire.*, sensors.*, ...; not a unit's values, which the CONCIC
+// III model shares between units). `config` is left unchanged when it throws. Standard
 // deviations in the file are merged into *std_out.
 void ApplyParamOverlay(const std::string& path, RobotConfig& config, ParamStd* std_out = nullptr);
 
 // `ext` is "yaml", "yml" or "json" (a leading '.' is allowed). `only_keys` writes a partial file
-// with `robot` and just those dotted names (schema names, or "description" / "load.present").
+// with `robot` and just those dotted names (parameter-set names, or "description" / "load.present").
 // Throws std::invalid_argument for an unknown extension or key, a std entry of the wrong size,
 // or values that would not read back (non-finite numbers).
 std::string FormatParams(const RobotConfig& config, const std::string& ext, const ParamStd* std = nullptr,
@@ -51,5 +51,16 @@ struct ParamKey {
   Domain domain;
 };
 std::vector<ParamKey> ParamSchema();
+
+// The conversions behind the readers and writers above: a description of the CONCIC III layout as
+// the parameter set (its std entries renamed), and back.
+RobotConfig ConfigFromDescription(const RobotFile& file, const std::string& path, ParamStd* std_out = nullptr);
+RobotFile DescriptionFileOf(const RobotConfig& config, const ParamStd* std = nullptr);
+
+// A complete file of the old parameter schema (geometry.*, wheel.*, drive.*, site.*: every key
+// required), for `wmrid convert-params` only. Throws InputError naming the file and the key.
+RobotConfig ReadOldSchemaParams(const std::string& path, ParamStd* std_out = nullptr);
+// `wmrid convert-params`: ReadOldSchemaParams(in) (with its std) written by WriteParams(out).
+void ConvertOldSchemaParams(const std::string& in, const std::string& out);
 
 }  // namespace wmrid

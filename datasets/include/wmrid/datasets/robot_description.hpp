@@ -12,10 +12,16 @@
 //   drives.<motor>.{torque_constant_Nm_per_A, noload_current_A.{forward, reverse},
 //                   amplifier.{gain_A_per_V, offset_A, peak_current_A, continuous_current_A},
 //                   gear_ratio, armature_resistance_ohm, stiction_torque_Nm},
-//   sensors.*, disturbance.*, control.*                              (as DESIGN.md §3, optional).
-// Units keep the file's order; so do the drives (the order of the model's motor vectors).
+//   sensors.*, disturbance.*, control.*                              (as DESIGN.md §3, optional),
+//   std.<any numeric name above>                                     (standard deviations, optional).
+// Units keep the file's order; so do the drives (the order of the model's motor vectors). The
+// load's values may be given with `present: false` (kept, unused by the model).
+// The writer emits the text itself, as params_io.hpp's does: shortest round-trip numbers, every
+// number with a '.' or an 'e' (cv::FileStorage reads others as 32-bit ints), so a written file
+// re-reads as the same doubles.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -32,6 +38,7 @@ struct RobotFile {
   SensorParams sensors;
   DisturbanceParams disturbance;
   ControlParams control;
+  std::map<std::string, std::vector<double>> std;  // `std`, by dotted name (one value per element)
 };
 
 // Reads and validates a description. Throws InputError naming the file and the dotted key (the
@@ -42,5 +49,29 @@ struct RobotFile {
 // A parameter file of the old CONCIC III schema (geometry.*, wheel.*, drive.*) is rejected with the
 // key and its name in this schema.
 RobotFile ReadRobotDescription(const std::string& path);
+
+// The file text (YAML for "yaml"/"yml", JSON for "json"; a leading '.' is allowed). A unit's own
+// tire section is written where `own_tire` says so or its tire differs from the shared one (the
+// first unit's without its own). `only_keys` writes a partial file: `robot` and just those dotted
+// names (leaves, or a section such as "drives.left"), with their std entries. Throws
+// std::invalid_argument for an unknown extension, a non-finite value, a std entry that names no
+// numeric key or has the wrong size.
+std::string FormatRobotDescription(const RobotFile& file, const std::string& ext,
+                                   const std::vector<std::string>* only_keys = nullptr);
+// FormatRobotDescription by the extension of `path`, then WriteFileAtomic.
+void WriteRobotDescription(const std::string& path, const RobotFile& file,
+                           const std::vector<std::string>* only_keys = nullptr);
+
+// The message for a key of the old CONCIC III parameter schema (geometry.*, wheel.*, drive.*,
+// site.*): its name in this schema and the conversion command, `wmrid convert-params`.
+std::string OldSchemaMessage(const std::string& old_key);
+// The description-schema names of an old-schema dotted name (CONCIC III layout of from_params.hpp:
+// units left, right, front, rear; drives left, right), element -1 for the whole value, else the
+// element of a sequence it is. Empty for a name the old schema does not have.
+struct NewName {
+  std::string key;
+  int element = -1;
+};
+std::vector<NewName> NewNamesOfOldKey(const std::string& old_key);
 
 }  // namespace wmrid

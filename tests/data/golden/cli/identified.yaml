@@ -2,19 +2,41 @@
 ---
 robot: "concic3"
 description: "identified by wmrid identify (equation error); base values distributed by 'scale'"
-geometry:
-  wheel_radius_m: 0.075
-  half_track_m: 0.25
-  centre_height_m: 0.3
-  castor_base_m: 0.45
-  castor_trail_m: 0.03
 body:
   mass_kg: 123.49488980045501
   yaw_inertia_kgm2: 24.583870385893317
-wheel:
-  mass_kg: 14.553269841804463
-  spin_inertia_kgm2: 0.047368814296524696
-  yaw_inertia_kgm2: 0.19443074640458297
+  centre_height_m: 0.3
+  centre_of_mass_m: [0.0, 0.0, 0.0]
+tire:
+  rolling_coefficient: 0.003988501352951034
+  speed_coefficient_s_per_m: 0.4045062974304047
+wheels:
+  left:
+    type: "drive"
+    position_m: [0.0, 0.25]
+    radius_m: 0.075
+    mass_kg: 14.553269841804463
+    spin_inertia_kgm2: 0.047368814296524696
+    yaw_inertia_kgm2: 0.19443074640458297
+    drive: "left"
+  right:
+    type: "drive"
+    position_m: [0.0, -0.25]
+    radius_m: 0.075
+    mass_kg: 14.553269841804463
+    spin_inertia_kgm2: 0.047368814296524696
+    yaw_inertia_kgm2: 0.19443074640458297
+    drive: "right"
+  front:
+    type: "castor"
+    position_m: [0.45, 0.0]
+    radius_m: 0.075
+    offset_m: 0.03
+  rear:
+    type: "castor"
+    position_m: [-0.45, 0.0]
+    radius_m: 0.075
+    offset_m: 0.03
 load:
   present: true
   mass_kg: 20.106205536274164
@@ -23,10 +45,7 @@ load:
   pivot_offset_m: 0.0
   inertia_kgm2: [0.21907221307426372, 0.2022, 0.196]
   pivot_damping_Nms: 0.20074802800186567
-tire:
-  rolling_coefficient: 0.003988501352951034
-  speed_coefficient_s_per_m: 0.4045062974304047
-drive:
+drives:
   left:
     torque_constant_Nm_per_A: 0.12876708163190914
     noload_current_A:
@@ -67,9 +86,9 @@ disturbance:
 control:
   period_s: 0.1
 std:
-  load:
-    mass_kg: 0.21879791432988685
-    pivot_damping_Nms: 0.0012280968588159731
   tire:
     rolling_coefficient: 1.4069001401341491e-05
     speed_coefficient_s_per_m: 0.007047072825850476
+  load:
+    mass_kg: 0.21879791432988685
+    pivot_damping_Nms: 0.0012280968588159731

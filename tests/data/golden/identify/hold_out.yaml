@@ -2,19 +2,41 @@
 ---
 robot: "concic3"
 description: "identified by wmrid identify (equation error); base values distributed by 'scale'"
-geometry:
-  wheel_radius_m: 0.075
-  half_track_m: 0.25
-  centre_height_m: 0.3
-  castor_base_m: 0.45
-  castor_trail_m: 0.03
 body:
   mass_kg: 123.4823480283982
   yaw_inertia_kgm2: 24.56536854005149
-wheel:
-  mass_kg: 14.551791855198443
-  spin_inertia_kgm2: 0.047364003661263046
-  yaw_inertia_kgm2: 0.19428441762720083
+  centre_height_m: 0.3
+  centre_of_mass_m: [0.0, 0.0, 0.0]
+tire:
+  rolling_coefficient: 0.003981891860505416
+  speed_coefficient_s_per_m: 0.40570422605701434
+wheels:
+  left:
+    type: "drive"
+    position_m: [0.0, 0.25]
+    radius_m: 0.075
+    mass_kg: 14.551791855198443
+    spin_inertia_kgm2: 0.047364003661263046
+    yaw_inertia_kgm2: 0.19428441762720083
+    drive: "left"
+  right:
+    type: "drive"
+    position_m: [0.0, -0.25]
+    radius_m: 0.075
+    mass_kg: 14.551791855198443
+    spin_inertia_kgm2: 0.047364003661263046
+    yaw_inertia_kgm2: 0.19428441762720083
+    drive: "right"
+  front:
+    type: "castor"
+    position_m: [0.45, 0.0]
+    radius_m: 0.075
+    offset_m: 0.03
+  rear:
+    type: "castor"
+    position_m: [-0.45, 0.0]
+    radius_m: 0.075
+    offset_m: 0.03
 load:
   present: true
   mass_kg: 20.155885683404104
@@ -23,10 +45,7 @@ load:
   pivot_offset_m: 0.0
   inertia_kgm2: [0.2269254076030407, 0.2022, 0.196]
   pivot_damping_Nms: 0.20076081264345383
-tire:
-  rolling_coefficient: 0.003981891860505416
-  speed_coefficient_s_per_m: 0.40570422605701434
-drive:
+drives:
   left:
     torque_constant_Nm_per_A: 0.12876708163190914
     noload_current_A:
@@ -67,9 +86,9 @@ disturbance:
 control:
   period_s: 0.1
 std:
-  load:
-    mass_kg: 0.2385718771006644
-    pivot_damping_Nms: 0.0012276408940656994
   tire:
     rolling_coefficient: 1.6358978634316845e-05
     speed_coefficient_s_per_m: 0.007726315100384969
+  load:
+    mass_kg: 0.2385718771006644
+    pivot_damping_Nms: 0.0012276408940656994

@@ -2,19 +2,41 @@
 ---
 robot: "concic3"
 description: "identified by wmrid identify (output error); base values distributed by 'scale'"
-geometry:
-  wheel_radius_m: 0.075
-  half_track_m: 0.25
-  centre_height_m: 0.3
-  castor_base_m: 0.45
-  castor_trail_m: 0.03
 body:
   mass_kg: 123.54127578349475
   yaw_inertia_kgm2: 24.79766260402255
-wheel:
-  mass_kg: 14.558736203442143
-  spin_inertia_kgm2: 0.04738660652274654
-  yaw_inertia_kgm2: 0.19612160223378594
+  centre_height_m: 0.3
+  centre_of_mass_m: [0.0, 0.0, 0.0]
+tire:
+  rolling_coefficient: 0.003984980845021087
+  speed_coefficient_s_per_m: 0.40588802367107213
+wheels:
+  left:
+    type: "drive"
+    position_m: [0.0, 0.25]
+    radius_m: 0.075
+    mass_kg: 14.558736203442143
+    spin_inertia_kgm2: 0.04738660652274654
+    yaw_inertia_kgm2: 0.19612160223378594
+    drive: "left"
+  right:
+    type: "drive"
+    position_m: [0.0, -0.25]
+    radius_m: 0.075
+    mass_kg: 14.558736203442143
+    spin_inertia_kgm2: 0.04738660652274654
+    yaw_inertia_kgm2: 0.19612160223378594
+    drive: "right"
+  front:
+    type: "castor"
+    position_m: [0.45, 0.0]
+    radius_m: 0.075
+    offset_m: 0.03
+  rear:
+    type: "castor"
+    position_m: [-0.45, 0.0]
+    radius_m: 0.075
+    offset_m: 0.03
 load:
   present: true
   mass_kg: 20.020953500695263
@@ -23,10 +45,7 @@ load:
   pivot_offset_m: 0.0
   inertia_kgm2: [0.20550722083693707, 0.2022, 0.196]
   pivot_damping_Nms: 0.20011172136692157
-tire:
-  rolling_coefficient: 0.003984980845021087
-  speed_coefficient_s_per_m: 0.40588802367107213
-drive:
+drives:
   left:
     torque_constant_Nm_per_A: 0.12876708163190914
     noload_current_A:
@@ -67,9 +86,9 @@ disturbance:
 control:
   period_s: 0.1
 std:
-  load:
-    mass_kg: 0.23907647475535249
-    pivot_damping_Nms: 0.0003537456316808578
   tire:
     rolling_coefficient: 1.445078780789192e-05
     speed_coefficient_s_per_m: 0.007493169469393087
+  load:
+    mass_kg: 0.23907647475535249
+    pivot_damping_Nms: 0.0003537456316808578

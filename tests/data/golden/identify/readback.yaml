@@ -2,19 +2,41 @@
 ---
 robot: "concic3"
 description: "identified by wmrid identify (equation error); base values distributed by 'scale'"
-geometry:
-  wheel_radius_m: 0.075
-  half_track_m: 0.25
-  centre_height_m: 0.3
-  castor_base_m: 0.45
-  castor_trail_m: 0.03
 body:
   mass_kg: 123.49389113392589
   yaw_inertia_kgm2: 24.580651136906074
-wheel:
-  mass_kg: 14.55315215382965
-  spin_inertia_kgm2: 0.04736843123897925
-  yaw_inertia_kgm2: 0.19440528576825408
+  centre_height_m: 0.3
+  centre_of_mass_m: [0.0, 0.0, 0.0]
+tire:
+  rolling_coefficient: 0.003989225718013449
+  speed_coefficient_s_per_m: 0.4042422939019722
+wheels:
+  left:
+    type: "drive"
+    position_m: [0.0, 0.25]
+    radius_m: 0.075
+    mass_kg: 14.55315215382965
+    spin_inertia_kgm2: 0.04736843123897925
+    yaw_inertia_kgm2: 0.19440528576825408
+    drive: "left"
+  right:
+    type: "drive"
+    position_m: [0.0, -0.25]
+    radius_m: 0.075
+    mass_kg: 14.55315215382965
+    spin_inertia_kgm2: 0.04736843123897925
+    yaw_inertia_kgm2: 0.19440528576825408
+    drive: "right"
+  front:
+    type: "castor"
+    position_m: [0.45, 0.0]
+    radius_m: 0.075
+    offset_m: 0.03
+  rear:
+    type: "castor"
+    position_m: [-0.45, 0.0]
+    radius_m: 0.075
+    offset_m: 0.03
 load:
   present: true
   mass_kg: 20.11104797832265
@@ -23,10 +45,7 @@ load:
   pivot_offset_m: 0.0
   inertia_kgm2: [0.2198407877713615, 0.2022, 0.196]
   pivot_damping_Nms: 0.20075764788323194
-tire:
-  rolling_coefficient: 0.003989225718013449
-  speed_coefficient_s_per_m: 0.4042422939019722
-drive:
+drives:
   left:
     torque_constant_Nm_per_A: 0.12876708163190914
     noload_current_A:
@@ -67,9 +86,9 @@ disturbance:
 control:
   period_s: 0.1
 std:
-  load:
-    mass_kg: 0.21830139954885489
-    pivot_damping_Nms: 0.0012277179074506167
   tire:
     rolling_coefficient: 1.4055094020111505e-05
     speed_coefficient_s_per_m: 0.007000374198693303
+  load:
+    mass_kg: 0.21830139954885489
+    pivot_damping_Nms: 0.0012277179074506167

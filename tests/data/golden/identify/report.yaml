@@ -2,19 +2,41 @@
 ---
 robot: "concic3"
 description: "identified by wmrid identify (equation error); base values distributed by 'scale'"
-geometry:
-  wheel_radius_m: 0.075
-  half_track_m: 0.25
-  centre_height_m: 0.3
-  castor_base_m: 0.45
-  castor_trail_m: 0.03
 body:
   mass_kg: 123.34539639163627
   yaw_inertia_kgm2: 24.646194349427887
-wheel:
-  mass_kg: 14.53565277342515
-  spin_inertia_kgm2: 0.047311473255674086
-  yaw_inertia_kgm2: 0.19492365881254425
+  centre_height_m: 0.3
+  centre_of_mass_m: [0.0, 0.0, 0.0]
+tire:
+  rolling_coefficient: 0.003966465940536576
+  speed_coefficient_s_per_m: 0.4074865920103317
+wheels:
+  left:
+    type: "drive"
+    position_m: [0.0, 0.25]
+    radius_m: 0.075
+    mass_kg: 14.53565277342515
+    spin_inertia_kgm2: 0.047311473255674086
+    yaw_inertia_kgm2: 0.19492365881254425
+    drive: "left"
+  right:
+    type: "drive"
+    position_m: [0.0, -0.25]
+    radius_m: 0.075
+    mass_kg: 14.53565277342515
+    spin_inertia_kgm2: 0.047311473255674086
+    yaw_inertia_kgm2: 0.19492365881254425
+    drive: "right"
+  front:
+    type: "castor"
+    position_m: [0.45, 0.0]
+    radius_m: 0.075
+    offset_m: 0.03
+  rear:
+    type: "castor"
+    position_m: [-0.45, 0.0]
+    radius_m: 0.075
+    offset_m: 0.03
 load:
   present: true
   mass_kg: 20.703487008480337
@@ -23,10 +45,7 @@ load:
   pivot_offset_m: 0.0
   inertia_kgm2: [0.31090529265022626, 0.2022, 0.196]
   pivot_damping_Nms: 0.2007646836891292
-tire:
-  rolling_coefficient: 0.003966465940536576
-  speed_coefficient_s_per_m: 0.4074865920103317
-drive:
+drives:
   left:
     torque_constant_Nm_per_A: 0.12876708163190914
     noload_current_A:
@@ -67,9 +86,9 @@ disturbance:
 control:
   period_s: 0.1
 std:
-  load:
-    mass_kg: 0.6277974577073764
-    pivot_damping_Nms: 0.0012265239843804985
   tire:
     rolling_coefficient: 4.495071388506406e-05
     speed_coefficient_s_per_m: 0.020462943260186554
+  load:
+    mass_kg: 0.6277974577073764
+    pivot_damping_Nms: 0.0012265239843804985

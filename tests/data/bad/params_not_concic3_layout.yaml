@@ -1,36 +1,35 @@
-%YAML:1.0
----
+# Bad-input corpus: CONCIC III with a smaller front castor wheel, which the hand-written model (one wheel radius) cannot take.
 robot: concic3
-description: "SYNTHETIC truth plant (answer key) for the shipped CONCIC III data, datasets/concic3/truth.yaml in the robot-description schema: body and wheel inertial parameters at nominal/1.2, tire friction x2."
+description: "CONCIC III nominal parameters: thesis App. B and C, with the documented choices of datasets/concic3/README.md"
 body:
-   mass_kg: 123.75
-   yaw_inertia_kgm2: 24.508333333333333
+   mass_kg: 148.5
+   yaw_inertia_kgm2: 29.41
    centre_height_m: 0.30
    centre_of_mass_m: [ 0.0, 0.0, 0.0 ]
 tire:
-   rolling_coefficient: 0.004
-   speed_coefficient_s_per_m: 0.4
+   rolling_coefficient: 0.002
+   speed_coefficient_s_per_m: 0.2
 wheels:
    left:
       type: drive
       position_m: [ 0.0, 0.25 ]
       radius_m: 0.075
-      mass_kg: 14.583333333333334
-      spin_inertia_kgm2: 0.04746666666666667
-      yaw_inertia_kgm2: 0.19383333333333333
+      mass_kg: 17.5
+      spin_inertia_kgm2: 0.05696
+      yaw_inertia_kgm2: 0.2326
       drive: left
    right:
       type: drive
       position_m: [ 0.0, -0.25 ]
       radius_m: 0.075
-      mass_kg: 14.583333333333334
-      spin_inertia_kgm2: 0.04746666666666667
-      yaw_inertia_kgm2: 0.19383333333333333
+      mass_kg: 17.5
+      spin_inertia_kgm2: 0.05696
+      yaw_inertia_kgm2: 0.2326
       drive: right
    front:
       type: castor
       position_m: [ 0.45, 0.0 ]
-      radius_m: 0.075
+      radius_m: 0.05
       offset_m: 0.03
    rear:
       type: castor
@@ -81,7 +80,7 @@ sensors:
    dac_bits: 12
    dac_range_V: 10.0
 disturbance:
-   torque_std_Nm: 0.03
+   torque_std_Nm: 0.0
    correlation_time_s: 0.05
 control:
    period_s: 0.1
