@@ -38,6 +38,7 @@ void RunSimulateRobot(const SimulateArgs& a, const std::string& command_line) {
   q.commands_source = a.commands;
   q.settle_s = a.settle_s;
   q.initial_swing_rad = a.initial_swing_rad;
+  q.seed = a.seed;
   q.command_line = command_line;
   const control::SimulateRobotResult r = control::SimulateRobot(q);
   for (const auto& w : r.warnings) Progress("wmrid: warning: " + w);
@@ -85,7 +86,7 @@ void AddSimulateCommand(CLI::App& app) {
                   "CSV with t_s and dac_left_V, dac_right_V (--params) or dac_<motor>_V per motor (--robot), at the control period")
       ->required();
   sub->add_option("--log", args->log, "run log to write")->required();
-  AddSeedOption(sub, "--seed", &args->seed, "seed of the floor disturbance and sensor noise (--params)")->excludes(robot);
+  AddSeedOption(sub, "--seed", &args->seed, "seed of the floor disturbance and sensor noise");
   sub->add_option("--settle", args->settle_s, "seconds to keep simulating with 0 V after the table");
   sub->add_flag("--no-load", args->no_load, "simulate without the suspended load");
   sub->add_option("--initial-swing", args->initial_swing_rad, "swing angle the load is released from [rad]")
@@ -96,7 +97,7 @@ void AddSimulateCommand(CLI::App& app) {
     if (!generic && args->params.empty()) throw CLI::RequiredError("--params or --robot");
     const std::string cmd =
         "wmrid simulate " + (generic ? "--robot " + args->robot : "--params " + args->params) + " --commands " +
-        args->commands + " --log " + args->log + (generic ? "" : " --seed " + std::to_string(args->seed)) +
+        args->commands + " --log " + args->log + " --seed " + std::to_string(args->seed) +
         (args->settle_s != 0 ? " --settle " + CLI::detail::to_string(args->settle_s) : "") +
         (args->no_load ? " --no-load" : "") +
         (args->initial_swing_rad != 0 ? " --initial-swing " + CLI::detail::to_string(args->initial_swing_rad) : "");

@@ -328,6 +328,11 @@ void OneMcap(std::string_view bytes) {
 // dynamics under zero current, and vertical wheel loads that carry the weight.
 void OneRobot(std::string_view bytes, const std::string& ext) {
   const RobotFile f = ReadRobotDescription(WriteTemp(bytes, "robot", ext));
+  // What the reader accepts, the writer writes and the reader takes back as the same text.
+  CheckRoundTrip("robot description", [&] { return FormatRobotDescription(f, ext.substr(1)); },
+                 [&](const std::string& s) {
+                   return FormatRobotDescription(ReadRobotDescription(WriteTemp(s, "robot_again", ext)), ext.substr(1));
+                 });
   robot::RobotModel<double> m;
   try {
     m = robot::Assemble(f.model);

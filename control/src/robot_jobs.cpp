@@ -39,7 +39,11 @@ SimulateRobotResult SimulateRobot(const SimulateRobotRequest& q) {
     if (!w.empty()) out.warnings.push_back(w);
   }
 
-  robot::RobotSimulator sim(robot::Assemble(d), f.sensors, f.control);
+  robot::SimOptions options;
+  options.stiction = true;
+  options.disturbance = true;
+  options.seed = q.seed;
+  robot::RobotSimulator sim(robot::Assemble(d), f.sensors, f.control, options, f.disturbance);
   robot::SimState start;
   start.swing_rad = q.initial_swing_rad;
   sim.Reset(start);
@@ -48,6 +52,7 @@ SimulateRobotResult SimulateRobot(const SimulateRobotRequest& q) {
   log.trajectory = "open-loop:" + q.commands_source;
   log.controller = "open-loop";
   log.synthetic_note = "simulated: " + q.command_line;
+  log.seed = q.seed;
   const auto n = static_cast<std::size_t>(samples);
   out.peak_current_A.assign(motors, 0.0);
   std::vector<double> dac(motors, 0.0);
@@ -66,7 +71,7 @@ SimulateRobotResult SimulateRobot(const SimulateRobotRequest& q) {
     const robot::SimStepInfo info = sim.Step(dac);
     for (std::size_t mo = 0; mo < motors; ++mo) {
       log.dac_V[mo].second.push_back(info.dac_V[mo]);
-      log.current_A[mo].second.push_back(info.current_A[mo]);
+      log.current_A[mo].second.push_back(info.readback_A[mo]);
       out.peak_current_A[mo] = std::max(out.peak_current_A[mo], std::abs(info.current_A[mo]));
     }
     out.peak_clamped_samples += info.peak_clamped ? 1 : 0;

@@ -406,6 +406,7 @@ RobotConfig ReadOldSchemaParams(const std::string& path, ParamStd* std_out) {
 }
 
 void ConvertOldSchemaParams(const std::string& in, const std::string& out) {
+  CheckOutputsAreNotInputs({{"--in", in}}, {{"--out", out}});
   ParamStd std;
   const RobotConfig c = ReadOldSchemaParams(in, &std);
   // The old schema's domains let through a few robots the description's checks refuse (a castor

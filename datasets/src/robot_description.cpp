@@ -101,8 +101,9 @@ class MapReader {
     return NumberOf(name, Require(name, "a number"), lo, hi);
   }
   double Number(const std::string& name, double lo, double hi, double fallback) {
+    if (!Has(name)) return fallback;
     Record(name, 1);
-    return Has(name) ? NumberOf(name, Node(name), lo, hi) : fallback;
+    return NumberOf(name, Node(name), lo, hi);
   }
   std::vector<double> Numbers(const std::string& name, int count, double lo, double hi) {
     Record(name, count);
@@ -120,7 +121,14 @@ class MapReader {
   std::string String(const std::string& name) {
     const cv::FileNode n = Require(name, "a string");
     if (!n.isString()) throw InputError(path_, 0, 0, Key(name), "expected a string, got " + TypeName(n));
-    return static_cast<std::string>(n);
+    const std::string v = static_cast<std::string>(n);
+    // The writer escapes only \n and \t: other control characters would not be written back.
+    for (char c : v) {
+      if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t') {
+        throw InputError(path_, 0, 0, Key(name), "control character in a string");
+      }
+    }
+    return v;
   }
   bool Flag(const std::string& name) {
     const cv::FileNode n = Require(name, "true or false");
@@ -207,6 +215,13 @@ void ReadStd(const std::string& path, const cv::FileNode& n, const std::string& 
     }
     (*out)[key] = std::move(v);
   }
+}
+
+// Unit and motor names become dotted keys and CSV column names: letters, digits, '_' and '-'.
+void CheckName(const std::string& path, const std::string& key, const std::string& name) {
+  bool ok = !name.empty();
+  for (char c : name) ok &= std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+  if (!ok) throw InputError(path, 0, 0, key, "a name of letters, digits, '_' and '-' only");
 }
 
 bool ParseType(const std::string& s, UnitType* t) {
@@ -306,6 +321,7 @@ RobotFile ReadRobotDescription(const std::string& path) {
   {
     MapReader dr = top.Sub("drives");
     for (const std::string& name : dr.Order()) {
+      CheckName(path, dr.Key(name), name);
       try {
         d.drives.push_back(ReadDrive(dr.Sub(name)));
       } catch (const InputError& e) {
@@ -322,6 +338,7 @@ RobotFile ReadRobotDescription(const std::string& path) {
   {
     MapReader ws = top.Sub("wheels");
     for (const std::string& name : ws.Order()) {
+      CheckName(path, ws.Key(name), name);
       MapReader w = ws.Sub(name);
       robot::WheelUnit<double> u;
       u.name = name;
@@ -597,7 +614,7 @@ Leaves DescriptionLeaves(const RobotFile& f) {
   Leaves L;
   L.Str("robot", f.robot);
   if (!f.description.empty()) L.Str("description", f.description);
-  if (d.gravity_mps2 != robot::kStandardGravity_mps2) L.Num("gravity_mps2", d.gravity_mps2);
+  if (d.gravity_mps2 != robot::kStandardGravity_mps2 || f.std.count("gravity_mps2")) L.Num("gravity_mps2", d.gravity_mps2);
   L.Num("body.mass_kg", d.body.mass_kg);
   L.Num("body.yaw_inertia_kgm2", d.body.yaw_inertia_kgm2);
   L.Num("body.centre_height_m", d.body.centre_height_m);
@@ -607,9 +624,11 @@ Leaves DescriptionLeaves(const RobotFile& f) {
   for (std::size_t k = 0; k < d.units.size() && !shared; ++k) {
     if (!owns(k)) shared = &d.units[k].tire;
   }
-  if (shared) {
-    L.Num("tire.rolling_coefficient", shared->rolling_coefficient);
-    L.Num("tire.speed_coefficient_s_per_m", shared->speed_coefficient_s_per_m);
+  const bool tire_std = f.std.count("tire.rolling_coefficient") || f.std.count("tire.speed_coefficient_s_per_m");
+  const robot::TireFriction<double>* written = shared ? shared : (tire_std && !d.units.empty() ? &d.units[0].tire : nullptr);
+  if (written) {
+    L.Num("tire.rolling_coefficient", written->rolling_coefficient);
+    L.Num("tire.speed_coefficient_s_per_m", written->speed_coefficient_s_per_m);
   }
   for (std::size_t k = 0; k < d.units.size(); ++k) {
     const robot::WheelUnit<double>& u = d.units[k];
@@ -617,7 +636,9 @@ Leaves DescriptionLeaves(const RobotFile& f) {
     L.Str(w + "type", robot::UnitTypeName(u.type));
     const double pos[2] = {u.x_m, u.y_m};
     L.Num(w + "position_m", pos, 2);
-    if (robot::HasFixedHeading(u.type) && u.heading_rad != 0) L.Num(w + "heading_rad", u.heading_rad);
+    if (robot::HasFixedHeading(u.type) && (u.heading_rad != 0 || f.std.count(w + "heading_rad"))) {
+      L.Num(w + "heading_rad", u.heading_rad);
+    }
     L.Num(w + "radius_m", u.radius_m);
     if (robot::IsSteered(u.type) || u.type == UnitType::kCastor) L.Num(w + "offset_m", u.offset_m);
     if (robot::HasFixedHeading(u.type)) {
@@ -642,7 +663,9 @@ Leaves DescriptionLeaves(const RobotFile& f) {
   const bool any = l.mass_kg != 0 || l.arm_length_m != 0 || l.pivot_height_m != 0 || l.pivot_offset_m != 0 ||
                    l.inertia_kgm2[0] != 0 || l.inertia_kgm2[1] != 0 || l.inertia_kgm2[2] != 0 ||
                    l.pivot_damping_Nms != 0;
-  if (l.present || any) {
+  bool named = false;
+  for (const auto& kv : f.std) named |= kv.first.rfind("load.", 0) == 0;
+  if (l.present || any || named) {
     L.Num("load.mass_kg", l.mass_kg);
     L.Num("load.arm_length_m", l.arm_length_m);
     L.Num("load.pivot_height_m", l.pivot_height_m);

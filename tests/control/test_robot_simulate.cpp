@@ -2,7 +2,9 @@
 // control::SimulateRobot, and datasets' ReadRobotLog / WriteRobotLog.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -12,7 +14,10 @@
 #include "wmrid/control/robot_jobs.hpp"
 #include "wmrid/datasets/error.hpp"
 #include "wmrid/datasets/robot_log.hpp"
+#include "wmrid/datasets/params_io.hpp"
 #include "wmrid/datasets/run_log.hpp"
+#include "wmrid/models/plant.hpp"
+#include "wmrid/models/robot/simulate.hpp"
 
 namespace wmrid {
 namespace {
@@ -85,6 +90,104 @@ TEST(SimulateRobot, AStillRobotStaysStill) {
   for (auto& c : q.dac_V) std::fill(c.begin(), c.end(), 0.0);
   const control::SimulateRobotResult r = control::SimulateRobot(q);
   EXPECT_LT(std::hypot(r.x_m, r.y_m), 1e-3);
+}
+
+// Seeded: the same seed gives the same log, bit for bit; another seed other noise and disturbance.
+TEST(SimulateRobot, TheSameSeedGivesTheSameLog) {
+  for (const std::string& name : ShippedRobots()) {
+    SCOPED_TRACE(name);
+    control::SimulateRobotRequest q = Request(ShippedRobotPath(name), 40);
+    q.robot.disturbance.torque_std_Nm = 0.05;
+    q.seed = 11;
+    const control::SimulateRobotResult a = control::SimulateRobot(q), b = control::SimulateRobot(q);
+    q.seed = 12;
+    const control::SimulateRobotResult c = control::SimulateRobot(q);
+    ASSERT_EQ(a.log.current_A.size(), c.log.current_A.size());
+    for (std::size_t m = 0; m < a.log.current_A.size(); ++m) {
+      EXPECT_TRUE(SameBits(a.log.current_A[m].second, b.log.current_A[m].second));
+      EXPECT_FALSE(SameBits(a.log.current_A[m].second, c.log.current_A[m].second)) << "read-back noise not seeded";
+    }
+    for (std::size_t u = 0; u < a.log.wheel_rad.size(); ++u) {
+      EXPECT_TRUE(SameBits(a.log.wheel_rad[u].second, b.log.wheel_rad[u].second));
+    }
+    EXPECT_EQ(a.x_m, b.x_m);
+    EXPECT_NE(a.x_m, c.x_m) << "the floor disturbance does not act";
+  }
+}
+
+// With stiction a robot under a command below its breakaway does not move at all (the smoothed
+// friction alone lets it creep); above it, it moves.
+TEST(SimulateRobot, StictionHoldsARobotBelowItsBreakaway) {
+  for (const std::string& name : ShippedRobots()) {
+    SCOPED_TRACE(name);
+    control::SimulateRobotRequest q = Request(ShippedRobotPath(name), 30);
+    q.robot.disturbance.torque_std_Nm = 0;
+    for (std::size_t m = 0; m < q.dac_V.size(); ++m) {
+      // 0.05 V: a few tens of mA, well below the no-load intercept plus the stiction torque.
+      std::fill(q.dac_V[m].begin(), q.dac_V[m].end(), 0.05 - q.robot.model.drives[m].amplifier_offset_A /
+                                                                 q.robot.model.drives[m].amplifier_gain_A_per_V);
+    }
+    const control::SimulateRobotResult r = control::SimulateRobot(q);
+    EXPECT_EQ(r.x_m, 0.0);
+    EXPECT_EQ(r.y_m, 0.0);
+    EXPECT_EQ(r.psi_rad, 0.0);
+  }
+}
+
+// The generic simulator on CONCIC III's truth plant is the CONCIC plant (models/plant.hpp): the
+// same seed draws the same disturbance and read-back noise, stiction sticks and breaks away on the
+// same samples, and with the plant's step restart the states agree to 1e-9 (the integrators'
+// states differ: the generic one also carries the castors' wheel angles and the work, which
+// steer the step-size control a little differently).
+TEST(SimulateRobot, Concic3MatchesThePlant) {
+  const RobotFile f = ReadRobotDescription(ShippedRobotPath("concic3_truth"));
+  const RobotConfig cfg = ReadParams(ShippedRobotPath("concic3_truth"));
+  robot::SimOptions o;
+  o.stiction = o.disturbance = true;
+  o.carry_step = false;
+  o.seed = 7;
+  robot::RobotSimulator sim(robot::Assemble(f.model), f.sensors, f.control, o, f.disturbance);
+  Plant plant(cfg, 7);
+  robot::SimState s0;
+  s0.swing_rad = 0.1;
+  sim.Reset(s0);
+  PlantState p0;
+  p0.swing_rad = 0.1;
+  plant.Reset(p0);
+  double worst = 0;
+  int stuck_samples = 0, count_flips = 0;
+  for (int k = 0; k < 400; ++k) {
+    const double t = 0.1 * k;
+    // At rest 2 s (stuck, the load swinging), then a turn, then 0 V until it stops and sticks.
+    const double base = t < 2 ? 0.0 : t < 22 ? 4.0 * std::sin(0.15 * (t - 2)) : 0.0;
+    const double dl = base + (t < 22 && t >= 2 ? 0.8 : 0.0), dr = base;
+    const robot::SimStepInfo a = sim.Step({dl, dr});
+    const PlantStepInfo b = plant.Step(dl, dr);
+    ASSERT_EQ(a.current_A[0], b.current_left_A) << k;
+    ASSERT_EQ(a.current_A[1], b.current_right_A) << k;
+    ASSERT_EQ(a.readback_A[0], b.readback_left_A) << k;
+    ASSERT_EQ(a.readback_A[1], b.readback_right_A) << k;
+    ASSERT_EQ(a.disturbance_Nm[0], b.disturbance_left_Nm) << k;
+    ASSERT_EQ(a.disturbance_Nm[1], b.disturbance_right_Nm) << k;
+    const robot::SimState& x = sim.state();
+    const PlantState& y = plant.state();
+    ASSERT_EQ(x.stuck, y.stuck) << k;
+    stuck_samples += x.stuck ? 1 : 0;
+    for (double d : {x.x_m - y.x_m, x.y_m - y.y_m, x.psi_rad - y.psi_rad, x.wheel_rad[0] - y.theta_left_rad,
+                     x.wheel_rad[1] - y.theta_right_rad, x.swing_rad - y.swing_rad, x.u[0] - y.u1_mps,
+                     x.u[1] - y.u6_radps, x.u[2] - y.u7_radps}) {
+      worst = std::max(worst, std::abs(d));
+    }
+    const robot::SimMeasurement m = sim.Measure();
+    const PlantMeasurement n = plant.Measure();
+    count_flips += (m.wheel_rad[0] != n.wheel_left_rad) + (m.wheel_rad[1] != n.wheel_right_rad) +
+                   (m.swing_rad != n.swing_rad);
+  }
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_GT(stuck_samples, 30);   // at rest at the start and again at the end
+  EXPECT_LT(stuck_samples, 370);  // and moving in between
+  EXPECT_EQ(count_flips, 0);      // the encoders read the same counts
+  std::printf("[ measured ] generic vs plant: worst state difference %.3g, stuck samples %d\n", worst, stuck_samples);
 }
 
 TEST(SimulateRobot, RefusesTimesOffThePeriodAndBadOptions) {
@@ -193,10 +296,19 @@ TEST(CliSimulateRobot, WritesTheLogAndRefusesWhatDoesNotApply) {
   EXPECT_NE(r.out.find("\"front_drive\""), std::string::npos) << r.out;
   EXPECT_NO_THROW(ReadRobotLog(log, ReadRobotDescription("datasets/robots/tricycle.yaml"), "tricycle.yaml"));
 
-  const auto seed = RunWmrid("simulate --robot datasets/robots/tricycle.yaml --commands " + commands + " --log " +
-                             (d / "x.csv").string() + " --seed 3");
-  EXPECT_EQ(seed.status, 2) << seed.err;
-  EXPECT_FALSE(fs::exists(d / "x.csv"));
+  // --seed: the same seed, the same file (the command line it records names the log, so both
+  // runs write to one path in turn).
+  std::string first;
+  for (int run = 0; run < 2; ++run) {
+    const auto seed = RunWmrid("simulate --robot datasets/robots/tricycle.yaml --commands " + commands + " --log " +
+                               (d / "x.csv").string() + " --seed 3");
+    ASSERT_EQ(seed.status, 0) << seed.err;
+    std::ifstream in(d / "x.csv");
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("# seed: 3"), std::string::npos);
+    if (run == 0) first = text;
+    else EXPECT_EQ(text, first);
+  }
   const auto wrong = RunWmrid("simulate --robot datasets/robots/omni.yaml --commands " + commands + " --log " +
                               (d / "y.csv").string());
   EXPECT_EQ(wrong.status, 2) << wrong.err;

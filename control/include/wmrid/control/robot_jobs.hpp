@@ -1,8 +1,10 @@
 // Jobs on any described robot (datasets/robots/): the open-loop simulation of `wmrid simulate
-// --robot`, through the generic model's simulator (models/robot/simulate.hpp).
+// --robot`, through the generic model's simulator (models/robot/simulate.hpp) with the plant's
+// realism: stiction, the description's floor disturbance and the current read-back noise, seeded.
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -21,12 +23,13 @@ struct SimulateRobotRequest {
   std::string commands_source;
   double settle_s = 0;                 // 0 V on every motor after the table
   double initial_swing_rad = 0;        // the load is released from this angle
+  std::uint64_t seed = 1;              // disturbance and read-back noise: one seed, the same bits
   std::string command_line;            // recorded in the log's `synthetic` metadata
 };
 
 struct SimulateRobotResult {
   RobotLog log;                        // row k: encoders at t_k, the DAC written at t_k, the
-                                       // amplifier current held over [t_k, t_k + T)
+                                       // read-back of the amplifier current held over [t_k, t_k + T)
   std::string robot_source;
   double x_m = 0, y_m = 0, psi_rad = 0;  // final floor pose of G
   std::vector<double> peak_current_A;    // per motor, |I| max

@@ -60,7 +60,8 @@ RobotFile DescriptionFileOf(const RobotConfig& config, const ParamStd* std = nul
 // A complete file of the old parameter schema (geometry.*, wheel.*, drive.*, site.*: every key
 // required), for `wmrid convert-params` only. Throws InputError naming the file and the key.
 RobotConfig ReadOldSchemaParams(const std::string& path, ParamStd* std_out = nullptr);
-// `wmrid convert-params`: ReadOldSchemaParams(in) (with its std) written by WriteParams(out).
+// `wmrid convert-params`: ReadOldSchemaParams(in) (with its std) written by WriteParams(out), never
+// over `in` (InputError naming --out, as CheckOutputsAreNotInputs).
 void ConvertOldSchemaParams(const std::string& in, const std::string& out);
 
 }  // namespace wmrid
