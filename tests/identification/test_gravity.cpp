@@ -59,9 +59,9 @@ TEST(Gravity, ParameterFileKeyRoundTripsAndIsChecked) {
     std::ofstream(path) << t;
     try {
       ReadParams(path);
-      ADD_FAILURE() << "site.gravity_mps2: " << bad << " accepted";
+      ADD_FAILURE() << "gravity_mps2: " << bad << " accepted";
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("key 'site.gravity_mps2'"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("key 'gravity_mps2'"), std::string::npos) << e.what();
     }
   }
   fs::remove_all(dir);

@@ -42,7 +42,7 @@ RobotConfig HuskyConcicStyle() {
   p.geometry.half_track_m = 0.275;
   p.geometry.centre_height_m = 0.2;
   p.geometry.castor_base_m = 0.3;
-  p.geometry.castor_trail_m = 0.0;
+  p.geometry.castor_trail_m = 0.02;  // the description schema needs a trail > 0 (the Husky has no castors)
   p.body.mass_kg = 60;
   p.body.yaw_inertia_kgm2 = 4;
   p.wheel.mass_kg = 2.5;
