@@ -8,6 +8,7 @@
 #include "folder_jobs.hpp"
 #include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/datasets/error.hpp"
+#include "wmrid/datasets/log_folder.hpp"
 #include "wmrid/datasets/params_io.hpp"
 #include "wmrid/datasets/robot_description_write.hpp"
 #include "wmrid/datasets/robot_log.hpp"
@@ -29,34 +30,7 @@ struct IdentifyArgs {
   bool json = false, validate = false;
 };
 
-std::vector<std::string> CollectLogs(const IdentifyArgs& a) {
-  std::vector<std::string> logs = a.logs;
-  if (!a.log_dir.empty()) {
-    std::error_code ec;
-    if (!fs::is_directory(a.log_dir, ec)) throw BadArgument("--log-dir " + a.log_dir + ": not a folder");
-    std::vector<std::string> found;
-    for (const auto& e : fs::directory_iterator(a.log_dir))
-      if (e.is_regular_file() && e.path().extension() == ".csv") found.push_back(e.path().string());
-    std::sort(found.begin(), found.end());
-    if (found.empty()) throw BadArgument("--log-dir " + a.log_dir + ": no *.csv run log in the folder");
-    // A hold-out run found in the folder is held out, not fitted.
-    std::set<std::string> held;
-    for (const auto& h : a.hold_out) held.insert(fs::weakly_canonical(h, ec).string());
-    for (const auto& f : found)
-      if (!held.count(fs::weakly_canonical(f, ec).string())) logs.push_back(f);
-  }
-  if (logs.empty()) throw BadArgument("no run log to fit: give --log F (repeatable) or --log-dir DIR");
-  return logs;
-}
-
-std::string UniqueName(const std::string& path, std::set<std::string>* taken) {
-  std::string base = fs::path(path).stem().string();
-  if (base.empty()) base = "run";
-  std::string name = base;
-  for (int i = 2; taken->count(name); ++i) name = base + "_" + std::to_string(i);
-  taken->insert(name);
-  return name;
-}
+std::vector<std::string> CollectLogs(const IdentifyArgs& a) { return CollectRunLogs(a.logs, a.log_dir, a.hold_out); }
 
 // Outputs must be writable before any work is done (and nothing is written on error).
 void CheckOutputs(const IdentifyArgs& a, const std::vector<std::string>& logs) {
@@ -92,8 +66,8 @@ id::IdentifyRequest ReadRequest(const IdentifyArgs& a) {
   const std::vector<std::string> logs = CollectLogs(a);
   CheckOutputs(a, logs);
   std::set<std::string> taken;
-  for (const auto& p : logs) rq.runs.push_back({"", ReadRunLog(p)}), rq.runs.back().name = UniqueName(p, &taken);
-  for (const auto& p : a.hold_out) rq.hold_out.push_back({"", ReadRunLog(p)}), rq.hold_out.back().name = UniqueName(p, &taken);
+  for (const auto& p : logs) rq.runs.push_back({"", ReadRunLog(p)}), rq.runs.back().name = UniqueRunName(p, &taken);
+  for (const auto& p : a.hold_out) rq.hold_out.push_back({"", ReadRunLog(p)}), rq.hold_out.back().name = UniqueRunName(p, &taken);
   return rq;
 }
 
@@ -145,8 +119,8 @@ void RunRobotIdentify(const IdentifyArgs& a) {
   const std::vector<std::string> logs = CollectLogs(a);
   CheckOutputs(a, logs);
   std::set<std::string> taken;
-  for (const auto& p : logs) rq.runs.push_back({UniqueName(p, &taken), ReadRobotLog(p, rq.robot, a.robot)});
-  for (const auto& p : a.hold_out) rq.hold_out.push_back({UniqueName(p, &taken), ReadRobotLog(p, rq.robot, a.robot)});
+  for (const auto& p : logs) rq.runs.push_back({UniqueRunName(p, &taken), ReadRobotLog(p, rq.robot, a.robot)});
+  for (const auto& p : a.hold_out) rq.hold_out.push_back({UniqueRunName(p, &taken), ReadRobotLog(p, rq.robot, a.robot)});
   const id::RobotIdentifyResult r = id::IdentifyRobot(rq);
   WriteRobotDescription(a.out, r.identified, id::IdentifiedDescriptionHeader(r));
   if (a.json) PrintJson(id::ToJson(r));

@@ -8,6 +8,7 @@ wmrid_layer(NAME datasets
     src/csv.cpp
     src/params_io.cpp
     src/structured_file.cpp
+    src/log_folder.cpp
     src/run_log.cpp
     src/trajectory_files.cpp
     src/quality.cpp

@@ -190,6 +190,7 @@ void CollectOverlay(const std::string& path, const cv::FileNode& map, const std:
       CollectOverlay(path, child, "", true, out);
       continue;
     }
+    if (prefix.empty() && !in_std && name == kCovariance) continue;
     if (prefix.empty() && (name == "geometry" || name == "wheel" || name == "drive" || name == "site")) {
       std::string leaf = full;
       for (cv::FileNode n = child; n.isMap() && n.size() > 0; n = *n.begin()) leaf += "." + (*n.begin()).name();

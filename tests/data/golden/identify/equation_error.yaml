@@ -87,8 +87,8 @@ control:
   period_s: 0.1
 std:
   tire:
-    rolling_coefficient: 1.4069001401341491e-05
-    speed_coefficient_s_per_m: 0.007047072825850476
+    rolling_coefficient: 1.6401862160792585e-05
+    speed_coefficient_s_per_m: 0.008117046589211934
   load:
-    mass_kg: 0.21879791432988685
-    pivot_damping_Nms: 0.0012280968588159731
+    mass_kg: 0.22003565912283948
+    pivot_damping_Nms: 0.0012280968588574013

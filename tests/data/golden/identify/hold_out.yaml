@@ -87,8 +87,8 @@ control:
   period_s: 0.1
 std:
   tire:
-    rolling_coefficient: 1.6358978634316845e-05
-    speed_coefficient_s_per_m: 0.007726315100384969
+    rolling_coefficient: 1.8422198369667603e-05
+    speed_coefficient_s_per_m: 0.008715685939853177
   load:
-    mass_kg: 0.2385718771006644
-    pivot_damping_Nms: 0.0012276408940656994
+    mass_kg: 0.23959475333473276
+    pivot_damping_Nms: 0.0012276408941012044

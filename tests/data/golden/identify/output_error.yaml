@@ -87,8 +87,8 @@ control:
   period_s: 0.1
 std:
   tire:
-    rolling_coefficient: 1.445078780789192e-05
-    speed_coefficient_s_per_m: 0.007493169469393087
+    rolling_coefficient: 1.6730497607047094e-05
+    speed_coefficient_s_per_m: 0.008507220381278574
   load:
-    mass_kg: 0.23907647475535249
-    pivot_damping_Nms: 0.0003537456316808578
+    mass_kg: 0.24020975157549412
+    pivot_damping_Nms: 0.0003537456318246839

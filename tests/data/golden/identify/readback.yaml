@@ -87,8 +87,8 @@ control:
   period_s: 0.1
 std:
   tire:
-    rolling_coefficient: 1.4055094020111505e-05
-    speed_coefficient_s_per_m: 0.007000374198693303
+    rolling_coefficient: 1.6312978204529032e-05
+    speed_coefficient_s_per_m: 0.008073834507714775
   load:
-    mass_kg: 0.21830139954885489
-    pivot_damping_Nms: 0.0012277179074506167
+    mass_kg: 0.21955542102584108
+    pivot_damping_Nms: 0.00122771790748072

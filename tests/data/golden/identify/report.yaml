@@ -87,8 +87,8 @@ control:
   period_s: 0.1
 std:
   tire:
-    rolling_coefficient: 4.495071388506406e-05
-    speed_coefficient_s_per_m: 0.020462943260186554
+    rolling_coefficient: 4.576101704328083e-05
+    speed_coefficient_s_per_m: 0.020858600959506885
   load:
-    mass_kg: 0.6277974577073764
-    pivot_damping_Nms: 0.0012265239843804985
+    mass_kg: 0.6284060144139435
+    pivot_damping_Nms: 0.0012265239843906196
