@@ -184,11 +184,11 @@ T LoadPendulumFrequency(const RobotParams<T>& p) {
   return sqrt(p.site.gravity_mps2 * LoadFirstMoment(p) / LoadSwingInertia(p));
 }
 
-// M(zeta), Eq. 3.74 (identity third row and column without a load).
+namespace detail {
+
+// M(zeta) from s = sin(zeta), c = cos(zeta) (the dynamics compute them once per evaluation).
 template <typename T>
-Mat3<T> MassMatrix(const RobotParams<T>& p, const T& swing_rad) {
-  using std::cos;
-  using std::sin;
+Mat3<T> MassMatrixSC(const RobotParams<T>& p, const T& s, const T& c) {
   Mat3<T> M = Mat3<T>::Zero();
   M(0, 0) = EffectiveMass(p);
   M(1, 1) = EffectiveYawInertia(p);
@@ -196,7 +196,6 @@ Mat3<T> MassMatrix(const RobotParams<T>& p, const T& swing_rad) {
     M(2, 2) = T(1);
     return M;
   }
-  const T s = sin(swing_rad), c = cos(swing_rad);
   const T& mE = p.load.mass_kg;
   const T& z = p.load.arm_length_m;
   const T& i = p.load.pivot_offset_m;
@@ -209,14 +208,11 @@ Mat3<T> MassMatrix(const RobotParams<T>& p, const T& swing_rad) {
   return M;
 }
 
-// D(u, zeta), Eq. 3.74: Coriolis and centrifugal terms (zero without a load).
+// D(u, zeta) from s = sin(zeta), c = cos(zeta).
 template <typename T>
-Vec3<T> BiasVector(const RobotParams<T>& p, const Motion<T>& m) {
-  using std::cos;
-  using std::sin;
+Vec3<T> BiasVectorSC(const RobotParams<T>& p, const Motion<T>& m, const T& s, const T& c) {
   Vec3<T> D = Vec3<T>::Zero();
   if (!p.load.present) return D;
-  const T s = sin(m.swing_rad), c = cos(m.swing_rad);
   const T s2 = T(2) * s * c;
   const T& u1 = m.u[0];
   const T& u6 = m.u[1];
@@ -232,24 +228,91 @@ Vec3<T> BiasVector(const RobotParams<T>& p, const Motion<T>& m) {
   return D;
 }
 
+// tau3 of Eq. 3.74 from s = sin(zeta).
+template <typename T>
+Vec3<T> LoadForcesS(const RobotParams<T>& p, const Motion<T>& m, const T& s) {
+  Vec3<T> f = Vec3<T>::Zero();
+  if (!p.load.present) return f;
+  f[2] = -p.load.arm_length_m * p.load.mass_kg * p.site.gravity_mps2 * s - p.load.pivot_damping_Nms * m.u[2];
+  return f;
+}
+
+}  // namespace detail
+
+// M(zeta), Eq. 3.74 (identity third row and column without a load).
+template <typename T>
+Mat3<T> MassMatrix(const RobotParams<T>& p, const T& swing_rad) {
+  using std::cos;
+  using std::sin;
+  if (!p.load.present) return detail::MassMatrixSC(p, T(0), T(1));
+  return detail::MassMatrixSC(p, T(sin(swing_rad)), T(cos(swing_rad)));
+}
+
+// D(u, zeta), Eq. 3.74: Coriolis and centrifugal terms (zero without a load).
+template <typename T>
+Vec3<T> BiasVector(const RobotParams<T>& p, const Motion<T>& m) {
+  using std::cos;
+  using std::sin;
+  if (!p.load.present) return Vec3<T>::Zero();
+  return detail::BiasVectorSC(p, m, T(sin(m.swing_rad)), T(cos(m.swing_rad)));
+}
+
 // Generalised forces of gravity and pivot damping on the load (tau3 of Eq. 3.74).
 template <typename T>
 Vec3<T> LoadForces(const RobotParams<T>& p, const Motion<T>& m) {
   using std::sin;
-  Vec3<T> f = Vec3<T>::Zero();
-  if (!p.load.present) return f;
-  f[2] = -p.load.arm_length_m * p.load.mass_kg * p.site.gravity_mps2 * sin(m.swing_rad) -
-         p.load.pivot_damping_Nms * m.u[2];
-  return f;
+  if (!p.load.present) return Vec3<T>::Zero();
+  return detail::LoadForcesS(p, m, T(sin(m.swing_rad)));
 }
 
 namespace detail {
 
-// Vertical, lateral loads for a given u_dot (the traction needs the drive torques and is filled
-// in by InverseDynamics).
-template <typename T>
-WheelLoads<T> LoadsAt(const RobotParams<T>& p, const Motion<T>& m, const Kinematic<T>& k,
-                      const Vec3<T>& ud) {
+// Loads depend affinely on u_dot, so they are computed in homogeneous form: every quantity that
+// depends on u_dot is a row over K columns, x = x_c one + x_u U, where `one` (1 x K) carries the
+// constant part and U (3 x K) the accelerations. K = 1 with one = 1, U = u_dot evaluates the
+// loads at one acceleration; K = 4 with one = (1, 0, 0, 0), U = (0 | I) gives in one pass the
+// loads at rest acceleration (column 0) and their derivatives in u_dot (columns 1..3), which the
+// forward dynamics needs to fold the friction into its linear solve.
+template <typename T, int K>
+using Row = Eigen::Matrix<T, 1, K>;
+
+template <typename T, int K>
+struct LoadRows {
+  Row<T, K> lateral_N;  // each drive wheel (the lateral force is shared equally)
+  Row<T, K> vertical_left_N, vertical_right_N, vertical_front_N, vertical_rear_N;
+
+  // The loads of column j (traction not filled in).
+  WheelLoads<T> Column(int j) const {
+    WheelLoads<T> q;
+    q.lateral_left_N = q.lateral_right_N = lateral_N[j];
+    q.vertical_left_N = vertical_left_N[j];
+    q.vertical_right_N = vertical_right_N[j];
+    q.vertical_front_N = vertical_front_N[j];
+    q.vertical_rear_N = vertical_rear_N[j];
+    q.traction_left_N = q.traction_right_N = T(0);
+    return q;
+  }
+  // The loads at u_dot from the homogeneous form (K = 4): column 0 plus the derivative columns.
+  WheelLoads<T> At(const Vec3<T>& ud) const {
+    static_assert(K == 4, "At() reads the homogeneous form");
+    auto at = [&](const Row<T, K>& x) { return x[0] + x[1] * ud[0] + x[2] * ud[1] + x[3] * ud[2]; };
+    WheelLoads<T> q;
+    q.lateral_left_N = q.lateral_right_N = at(lateral_N);
+    q.vertical_left_N = at(vertical_left_N);
+    q.vertical_right_N = at(vertical_right_N);
+    q.vertical_front_N = at(vertical_front_N);
+    q.vertical_rear_N = at(vertical_rear_N);
+    q.traction_left_N = q.traction_right_N = T(0);
+    return q;
+  }
+};
+
+// Vertical, lateral loads for the accelerations U in homogeneous form (see above; the traction
+// needs the drive torques and is filled in by InverseDynamics).
+template <typename T, int K>
+LoadRows<T, K> LoadRowsAt(const RobotParams<T>& p, const Motion<T>& m, const Kinematic<T>& k,
+                          const Row<T, K>& one, const Eigen::Matrix<T, 3, K>& U) {
+  using R = Row<T, K>;
   const T& g = p.site.gravity_mps2;
   const T& r = p.geometry.wheel_radius_m;
   const T& b = p.geometry.half_track_m;
@@ -259,30 +322,33 @@ WheelLoads<T> LoadsAt(const RobotParams<T>& p, const Motion<T>& m, const Kinemat
   const T& mD = p.body.mass_kg;
   const T& mw = p.wheel.mass_kg;
   const T& I2w = p.wheel.spin_inertia_kgm2;
-  const T& I1w = p.wheel.yaw_inertia_kgm2;
   const T& u1 = m.u[0];
   const T& u6 = m.u[1];
   const T& u7 = m.u[2];
+  const R ud0 = U.row(0);
+  const R ud1 = U.row(1);
+  const R ud2 = U.row(2);
 
-  // Newton-Euler sums over the bodies: sum m a (x, y), sum (r x m a + dH/dt) (x, y).
-  T sum_max(0), sum_may(0), mom_x(0), mom_y(0), mE_aEz(0);
-  auto add_body = [&](const T& mass, const Vec3<T>& pos, const Vec3<T>& acc, const Vec3<T>& hdot) {
-    const Vec3<T> ma = mass * acc;
-    sum_max += ma[0];
-    sum_may += ma[1];
-    const Vec3<T> mom = pos.cross(ma) + hdot;
-    mom_x += mom[0];
-    mom_y += mom[1];
+  // Newton-Euler sums over the bodies: sum m a (x, y), sum (r x m a + dH/dt) (x, y), from each
+  // body's position, acceleration a and rate of angular momentum dH/dt (x, y components; the
+  // vertical dH/dt enters no moment about a horizontal axis).
+  R sum_max = mD * ud0;
+  R sum_may = (mD * u1 * u6) * one;  // the body at G: a = (u1_dot, u1 u6, 0)
+  R mom_x = R::Zero(), mom_y = R::Zero(), mE_aEz = R::Zero();
+  auto add_body = [&](const T& mass, const Vec3<T>& pos, const R& ax, const R& ay, const R& az, const R& hx,
+                      const R& hy) {
+    sum_max += mass * ax;
+    sum_may += mass * ay;
+    mom_x += (mass * pos[1]) * az - (mass * pos[2]) * ay + hx;
+    mom_y += (mass * pos[2]) * ax - (mass * pos[0]) * az + hy;
   };
-  add_body(mD, Vec3<T>::Zero(), Vec3<T>(ud[0], u1 * u6, T(0)),
-           Vec3<T>(T(0), T(0), p.body.yaw_inertia_kgm2 * ud[1]));
   for (int side = -1; side <= 1; side += 2) {  // -1 right, +1 left
     const T y = T(side) * b;
     const T w = side > 0 ? k.wl : k.wr;
-    const T wdot = (ud[0] - y * ud[1]) / r;
-    add_body(mw, Vec3<T>(T(0), y, -(h - r)),
-             Vec3<T>(ud[0] - y * ud[1], u1 * u6 - y * u6 * u6, T(0)),
-             Vec3<T>(-I2w * w * u6, I2w * wdot, I1w * ud[1]));
+    const R ax = ud0 - y * ud1;  // a = (u1_dot - y u6_dot, u1 u6 - y u6^2, 0)
+    const R wdot = ax / r;
+    add_body(mw, Vec3<T>(T(0), y, -(h - r)), ax, (u1 * u6 - y * u6 * u6) * one, R::Zero(),
+             (-I2w * w * u6) * one, I2w * wdot);
   }
   T mE(0), zs(0), ig(0);
   if (p.load.present) {
@@ -293,48 +359,66 @@ WheelLoads<T> LoadsAt(const RobotParams<T>& p, const Motion<T>& m, const Kinemat
     const auto& IE = p.load.inertia_kgm2;
     const T& s = k.s;
     const T& c = k.c;
-    const Vec3<T> aE(ud[0] - z * s * ud[1] - i * u6 * u6 - T(2) * z * c * u6 * u7,
-                     i * ud[1] + z * c * ud[2] + u1 * u6 - z * s * (u6 * u6 + u7 * u7),
-                     z * s * ud[2] + z * c * u7 * u7);
+    const R ax = ud0 - (z * s) * ud1 - (i * u6 * u6 + T(2) * z * c * u6 * u7) * one;
+    const R ay = i * ud1 + (z * c) * ud2 + (u1 * u6 - z * s * (u6 * u6 + u7 * u7)) * one;
+    const R az = (z * s) * ud2 + (z * c * u7 * u7) * one;
     // Inertia of the load in the vehicle frame: R_x(zeta) diag(I1E, I2E, I3E) R_x(zeta)'.
     Mat3<T> Iv = Mat3<T>::Zero();
     Iv(0, 0) = IE[0];
     Iv(1, 1) = IE[1] * c * c + IE[2] * s * s;
     Iv(2, 2) = IE[1] * s * s + IE[2] * c * c;
     Iv(1, 2) = Iv(2, 1) = (IE[1] - IE[2]) * s * c;
+    // dH/dt = Iv alpha + omega x (Iv omega), omega = (u7, 0, u6), alpha = (u7_dot, u6 u7, u6_dot).
     const Vec3<T> omega(u7, T(0), u6);
-    const Vec3<T> alpha(ud[2], u6 * u7, ud[1]);
-    add_body(mE, Vec3<T>(i, z * s, kh - z * c), aE, Iv * alpha + omega.cross(Iv * omega));
-    mE_aEz = mE * aE[2];
+    const Vec3<T> gyro = omega.cross(Iv * omega);
+    const T u67 = u6 * u7;
+    const R hx = Iv(0, 0) * ud2 + (Iv(0, 1) * u67 + gyro[0]) * one + Iv(0, 2) * ud1;
+    const R hy = Iv(1, 0) * ud2 + (Iv(1, 1) * u67 + gyro[1]) * one + Iv(1, 2) * ud1;
+    add_body(mE, Vec3<T>(i, z * s, kh - z * c), ax, ay, az, hx, hy);
+    mE_aEz = mE * az;
     zs = z * s;
     ig = i * mE * g;
   }
-  const T R0 = sum_may;
-  const T R3 = mom_x + zs * mE * g;
-  const T R4 = mom_y + h * sum_max - ig;
-  const T Sc = T(0.5) * ((mD + mE) * g + mE_aEz);
-  const T Sd = T(2) * mw * g + Sc;
+  const Row<T, K> R0 = sum_may;
+  const Row<T, K> R3 = mom_x + (zs * mE * g) * one;
+  const Row<T, K> R4 = mom_y + h * sum_max - ig * one;
+  const Row<T, K> Sc = T(0.5) * (((mD + mE) * g) * one + mE_aEz);
+  const Row<T, K> Sd = (T(2) * mw * g) * one + Sc;
 
   // Roll and pitch give a 2x2 system in delta = Q3L - Q3R and e = Q3B - Q3F.
   const T a11 = b, a12 = d * (k.sf_hat - k.sb_hat) / T(2);
   const T a21 = -r * (k.rho_l - k.rho_r) / T(2), a22 = (T(2) * l + d * (k.cb_hat - k.cf_hat)) / T(2);
-  const T r1 = R3 - h * R0 + d * Sc * (k.sf_hat + k.sb_hat) / T(2);
-  const T r2 = R4 - Sc * d * (k.cf_hat + k.cb_hat) / T(2) + r * (k.rho_l + k.rho_r) * Sd / T(2);
+  const Row<T, K> r1 = R3 - h * R0 + (d * (k.sf_hat + k.sb_hat) / T(2)) * Sc;
+  const Row<T, K> r2 = R4 - (d * (k.cf_hat + k.cb_hat) / T(2)) * Sc + (r * (k.rho_l + k.rho_r) / T(2)) * Sd;
   const T det = a11 * a22 - a12 * a21;
-  const T delta = (r1 * a22 - a12 * r2) / det;
-  const T e = (a11 * r2 - a21 * r1) / det;
+  const Row<T, K> delta = (a22 * r1 - a12 * r2) / det;
+  const Row<T, K> e = (a11 * r2 - a21 * r1) / det;
 
-  WheelLoads<T> q;
+  LoadRows<T, K> q;
   q.vertical_left_N = (Sd + delta) / T(2);
   q.vertical_right_N = (Sd - delta) / T(2);
   q.vertical_front_N = (Sc - e) / T(2);
   q.vertical_rear_N = (Sc + e) / T(2);
   // Lateral balance: 2 Q2 + castor lateral friction = sum m a_y.
-  const T f_front_y = -k.kappa_f * q.vertical_front_N * l * u6;
-  const T f_rear_y = k.kappa_b * q.vertical_rear_N * l * u6;
-  q.lateral_left_N = q.lateral_right_N = (R0 - f_front_y - f_rear_y) / T(2);
-  q.traction_left_N = q.traction_right_N = T(0);
+  const Row<T, K> f_front_y = (-k.kappa_f * l * u6) * q.vertical_front_N;
+  const Row<T, K> f_rear_y = (k.kappa_b * l * u6) * q.vertical_rear_N;
+  q.lateral_N = (R0 - f_front_y - f_rear_y) / T(2);
   return q;
+}
+
+// Vertical, lateral loads for a given u_dot (traction not filled in).
+template <typename T>
+WheelLoads<T> LoadsAt(const RobotParams<T>& p, const Motion<T>& m, const Kinematic<T>& k,
+                      const Vec3<T>& ud) {
+  return LoadRowsAt<T, 1>(p, m, k, Row<T, 1>::Constant(T(1)), ud).Column(0);
+}
+
+// The loads in homogeneous form: column 0 at u_dot = 0, columns 1..3 their derivatives in u_dot.
+template <typename T>
+LoadRows<T, 4> LoadsAffine(const RobotParams<T>& p, const Motion<T>& m, const Kinematic<T>& k) {
+  Eigen::Matrix<T, 3, 4> U = Eigen::Matrix<T, 3, 4>::Zero();
+  U.template rightCols<3>().setIdentity();
+  return LoadRowsAt<T, 4>(p, m, k, Row<T, 4>(T(1), T(0), T(0), T(0)), U);
 }
 
 // Generalised tire and castor friction forces for given loads (third component zero).
@@ -380,8 +464,15 @@ namespace detail {
 // M u_dot - D - tau_load: Eq. 3.74 without the friction and the drive torques (the inverse
 // dynamics subtracts the friction; its third row is the load's equation).
 template <typename T>
+Vec3<T> MotionTermsSC(const RobotParams<T>& p, const Motion<T>& m, const T& s, const T& c, const Vec3<T>& u_dot) {
+  return MassMatrixSC(p, s, c) * u_dot - BiasVectorSC(p, m, s, c) - LoadForcesS(p, m, s);
+}
+template <typename T>
 Vec3<T> MotionTerms(const RobotParams<T>& p, const Motion<T>& m, const Vec3<T>& u_dot) {
-  return MassMatrix(p, m.swing_rad) * u_dot - BiasVector(p, m) - LoadForces(p, m);
+  using std::cos;
+  using std::sin;
+  if (!p.load.present) return MotionTermsSC(p, m, T(0), T(1), u_dot);
+  return MotionTermsSC(p, m, T(sin(m.swing_rad)), T(cos(m.swing_rad)), u_dot);
 }
 
 }  // namespace detail
@@ -403,26 +494,21 @@ Vec3<T> ForwardDynamics(const RobotParams<T>& p, const Motion<T>& m, const Drive
   const T& b = p.geometry.half_track_m;
   T tl, tr;
   detail::MotorTorques(p, k, in, &tl, &tr);
-  Vec3<T> rhs = BiasVector(p, m) + LoadForces(p, m);
+  Vec3<T> rhs = detail::BiasVectorSC(p, m, k.s, k.c) + detail::LoadForcesS(p, m, k.s);
   rhs[0] += (tl + tr) / r;
   rhs[1] += b * (tr - tl) / r;
 
-  // Friction is affine in u_dot through the loads: f = f0 + F u_dot.
-  const Vec3<T> zero = Vec3<T>::Zero();
-  const WheelLoads<T> q0 = detail::LoadsAt(p, m, k, zero);
-  const Vec3<T> f0 = detail::FrictionForces(p, m, k, q0);
-  Mat3<T> A = MassMatrix(p, m.swing_rad);
+  // Friction is linear in the loads and the loads affine in u_dot: f = f0 + F u_dot.
+  const detail::LoadRows<T, 4> q = detail::LoadsAffine(p, m, k);
+  const Vec3<T> f0 = detail::FrictionForces(p, m, k, q.Column(0));
+  Mat3<T> A = detail::MassMatrixSC(p, k.s, k.c);
   const int n = p.load.present ? 3 : 2;
-  for (int j = 0; j < n; ++j) {
-    Vec3<T> e = Vec3<T>::Zero();
-    e[j] = T(1);
-    const Vec3<T> fj = detail::FrictionForces(p, m, k, detail::LoadsAt(p, m, k, e)) - f0;
-    A.col(j) -= fj;
-  }
+  for (int j = 0; j < n; ++j) A.col(j) -= detail::FrictionForces(p, m, k, q.Column(j + 1));
   rhs += f0;
-  const Vec3<T> ud = A.partialPivLu().solve(rhs);
+  // A is M less the friction's small load coupling: well conditioned, so its cofactor inverse suffices.
+  const Vec3<T> ud = A.inverse() * rhs;
   if (loads_out) {
-    *loads_out = detail::LoadsAt(p, m, k, ud);
+    *loads_out = q.At(ud);
     detail::FillTraction(p, k, ud, tl, tr, loads_out);
   }
   return ud;
@@ -451,7 +537,7 @@ InverseResult<T> InverseDynamics(const RobotParams<T>& p, const Motion<T>& m, co
   const T& b = p.geometry.half_track_m;
   InverseResult<T> out;
   out.loads = detail::LoadsAt(p, m, k, u_dot);
-  const Vec3<T> motion = detail::MotionTerms(p, m, u_dot);
+  const Vec3<T> motion = detail::MotionTermsSC(p, m, k.s, k.c, u_dot);
   const Vec3<T> need = motion - detail::FrictionForces(p, m, k, out.loads);
   // need[0] = (tl + tr)/r, need[1] = b (tr - tl)/r.
   const T tl = r / T(2) * (need[0] - need[1] / b);
@@ -471,9 +557,13 @@ InverseResult<T> InverseDynamics(const RobotParams<T>& p, const Motion<T>& m, co
 // vehicle's accelerations: what a computed-torque controller uses for zeta_ddot.
 template <typename T>
 T SwingAcceleration(const RobotParams<T>& p, const Motion<T>& m, const T& u1_dot, const T& u6_dot) {
+  using std::cos;
+  using std::sin;
   if (!p.load.present) return T(0);
-  const Mat3<T> M = MassMatrix(p, m.swing_rad);
-  const T rhs = BiasVector(p, m)[2] + LoadForces(p, m)[2] - M(2, 0) * u1_dot - M(2, 1) * u6_dot;
+  const T s = sin(m.swing_rad), c = cos(m.swing_rad);
+  const Mat3<T> M = detail::MassMatrixSC(p, s, c);
+  const T rhs = detail::BiasVectorSC(p, m, s, c)[2] + detail::LoadForcesS(p, m, s)[2] - M(2, 0) * u1_dot -
+                M(2, 1) * u6_dot;
   return rhs / M(2, 2);
 }
 
