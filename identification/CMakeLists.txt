@@ -25,6 +25,7 @@ wmrid_layer(NAME identification
     src/equation_error_problem.cpp
     src/equation_error_rows_double.cpp
     src/equation_error_rows_jet.cpp
+    src/equation_error_rows_jet4.cpp
     src/swing_instruments.cpp
     src/output_error.cpp
     src/output_error_noise.cpp

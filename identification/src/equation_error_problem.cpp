@@ -1,26 +1,105 @@
 // The equation-error problem: residual blocks (ChunkResidual, autodiff), bounds, priors and the
 // runs' swing offsets.
-#include <ceres/dynamic_autodiff_cost_function.h>
+#include <ceres/cost_function.h>
+#include <ceres/jet.h>
 #include <ceres/loss_function.h>
 #include <ceres/problem.h>
 
 #include <algorithm>
+#include <utility>
+#include <vector>
 
 #include "equation_error_internal.hpp"
 
 namespace wmrid::id {
 namespace ee {
 
+namespace {
+
+// Whether estimated entry `e` can move this run's residuals: the load's parameters (its physical
+// fields, first moment and swing inertia) write only p.load, which the model reads only when the
+// load is present (models/dynamics.hpp) and the swing rows only when a swing is logged.
+bool Live(const ParamTable::Entry& e, const ConditionedRun& run) {
+  if (run.load || run.swing) return true;
+  const bool load_entry = e.base == kBaseLoadFirstMoment || e.base == kBaseLoadSwingInertia ||
+                          e.name.rfind("load.", 0) == 0;
+  return !load_entry;
+}
+
+// Forward-mode autodiff of a ChunkResidual over its live columns only, N of them per pass; the
+// other columns are zero. Each derivative is the same arithmetic as with every column seeded
+// (Jet components are independent), so the Jacobian is that of DynamicAutoDiffCostFunction.
+template <int N>
+class LiveColumnsCost final : public ceres::CostFunction {
+ public:
+  LiveColumnsCost(const ChunkResidual& f, std::vector<std::pair<int, int>> live) : f_(f), live_(std::move(live)) {
+    mutable_parameter_block_sizes()->push_back(f.table->num_estimated());
+    if (f.with_offset) mutable_parameter_block_sizes()->push_back(1);
+    set_num_residuals((f.b - f.a) * (f.run->swing ? 3 : 2));
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    if (jacobians == nullptr || live_.empty()) {
+      if (!f_(parameters, residuals)) return false;
+      if (jacobians != nullptr) ZeroJacobians(jacobians);
+      return true;
+    }
+    using J = ceres::Jet<double, N>;
+    const std::vector<int>& sizes = parameter_block_sizes();
+    std::vector<J> xj[2];
+    const J* blocks[2] = {nullptr, nullptr};
+    for (std::size_t k = 0; k < sizes.size(); ++k) {
+      for (int i = 0; i < sizes[k]; ++i) xj[k].emplace_back(parameters[k][i]);
+      blocks[k] = xj[k].data();
+    }
+    const int m = num_residuals();
+    std::vector<J> rj(static_cast<std::size_t>(m));
+    ZeroJacobians(jacobians);
+    for (std::size_t start = 0; start < live_.size(); start += N) {
+      const std::size_t end = std::min(live_.size(), start + N);
+      for (std::size_t c = start; c < end; ++c)
+        xj[live_[c].first][static_cast<std::size_t>(live_[c].second)].v[static_cast<int>(c - start)] = 1.0;
+      if (!f_(blocks, rj.data())) return false;
+      for (std::size_t c = start; c < end; ++c) {
+        const int k = live_[c].first, i = live_[c].second;
+        xj[k][static_cast<std::size_t>(i)].v[static_cast<int>(c - start)] = 0.0;
+        if (jacobians[k] == nullptr) continue;
+        for (int r = 0; r < m; ++r)
+          jacobians[k][r * sizes[static_cast<std::size_t>(k)] + i] = rj[static_cast<std::size_t>(r)].v[static_cast<int>(c - start)];
+      }
+      if (start == 0)
+        for (int r = 0; r < m; ++r) residuals[r] = rj[static_cast<std::size_t>(r)].a;
+    }
+    return true;
+  }
+
+ private:
+  void ZeroJacobians(double** jacobians) const {
+    const std::vector<int>& sizes = parameter_block_sizes();
+    for (std::size_t k = 0; k < sizes.size(); ++k)
+      if (jacobians[k] != nullptr) std::fill(jacobians[k], jacobians[k] + num_residuals() * sizes[k], 0.0);
+  }
+
+  ChunkResidual f_;
+  std::vector<std::pair<int, int>> live_;  // (parameter block, index) of each live column
+};
+
+}  // namespace
+
 ceres::CostFunction* ChunkResidual::Create(const ParamTable* table, const ConditionedRun* run, const RunNoise* noise,
                                            int a, int b, bool with_offset) {
   int history = 0;
   for (const auto& c : noise->channel) history = std::max(history, c.order());
   const ChunkResidual f{table, run, noise, a, b, history, with_offset};
-  auto* d = new ceres::DynamicAutoDiffCostFunction<ChunkResidual, kJetWidth>(new ChunkResidual(f));
-  d->AddParameterBlock(table->num_estimated());
-  if (with_offset) d->AddParameterBlock(1);
-  d->SetNumResiduals((b - a) * (run->swing ? 3 : 2));
-  return d;
+  std::vector<std::pair<int, int>> live;
+  for (int j = 0; j < table->num_estimated(); ++j)
+    if (Live(table->entries()[static_cast<std::size_t>(table->estimated()[static_cast<std::size_t>(j)])], *run))
+      live.emplace_back(0, j);
+  if (with_offset) live.emplace_back(1, 0);
+  // The 8 estimated parameters of the default config in one pass, a run's swing offset in a second
+  // (bench EquationErrorShipped: faster than one 9-wide pass); 4-wide Jets where at most 4 live.
+  if (live.size() <= static_cast<std::size_t>(kNarrowJetWidth)) return new LiveColumnsCost<kNarrowJetWidth>(f, std::move(live));
+  return new LiveColumnsCost<kJetWidth>(f, std::move(live));
 }
 
 // offsets: one per run (held at 0 for runs without HasOffset).

@@ -2,7 +2,10 @@
 // a stage does to the fit's state, and that the stages composed are the entry point.
 #include <gtest/gtest.h>
 
+#include <ceres/dynamic_autodiff_cost_function.h>
+
 #include <algorithm>
+#include <memory>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -22,6 +25,55 @@ struct Fixture {
 const Fixture& Shared() {
   static const Fixture f;
   return f;
+}
+
+// The residual blocks differentiate only the columns that can move them: on a run without the
+// load, the load's columns are exactly zero and every other entry is the one Ceres's
+// DynamicAutoDiffCostFunction (every column seeded, 8-wide) gives, bit for bit; on a run with the
+// load and its swing offset, every column is.
+TEST(EquationErrorStages, LiveColumnJacobianEqualsFullAutodiff) {
+  const Fixture& f = Shared();
+  const IdentifyConfig cfg = DefaultConfig();
+  const std::vector<ConditionedRun> runs = ConditionRuns(f.logs, f.nominal, cfg);
+  const ParamTable table(f.nominal.physical, cfg.parameters, cfg.distribution);
+  const int n = table.num_estimated();
+  ASSERT_GT(n, ee::kNarrowJetWidth);
+  const std::vector<double> x = table.InitialValues();
+  int load_free = 0, with_load = 0;
+  for (const ConditionedRun& run : runs) {
+    SCOPED_TRACE(run.name);
+    const bool off = run.swing;
+    (run.load ? with_load : load_free) += 1;
+    const RunNoise noise = AnalyticNoise(run);
+    const int a = run.first_row + 20, b = a + 30;
+    std::unique_ptr<ceres::CostFunction> live(MakeEquationErrorCost(&table, &run, &noise, a, b, off));
+    ee::ChunkResidual f0{&table, &run, &noise, a, b, 0, off};
+    for (const auto& c : noise.channel) f0.history = std::max(f0.history, c.order());
+    ceres::DynamicAutoDiffCostFunction<ee::ChunkResidual, ee::kJetWidth> full(new ee::ChunkResidual(f0));
+    full.AddParameterBlock(n);
+    if (off) full.AddParameterBlock(1);
+    full.SetNumResiduals(live->num_residuals());
+    const int m = live->num_residuals();
+    const double offset = off ? ee::SwingOffsetStart(run) : 0.0;
+    const double* blocks[] = {x.data(), &offset};
+    std::vector<double> r1(static_cast<std::size_t>(m)), r2(r1), j1(static_cast<std::size_t>(m * n)), j2(j1), o1(static_cast<std::size_t>(m)), o2(o1);
+    double* jac1[] = {j1.data(), o1.data()};
+    double* jac2[] = {j2.data(), o2.data()};
+    ASSERT_TRUE(live->Evaluate(blocks, r1.data(), jac1));
+    ASSERT_TRUE(full.Evaluate(blocks, r2.data(), jac2));
+    EXPECT_EQ(r1, r2);
+    EXPECT_EQ(j1, j2);
+    if (off) EXPECT_EQ(o1, o2);
+    if (!run.load) {
+      for (int j = 0; j < n; ++j) {
+        const std::string& name = table.entries()[static_cast<std::size_t>(table.estimated()[static_cast<std::size_t>(j)])].name;
+        if (name.find("load") == std::string::npos) continue;
+        for (int r = 0; r < m; ++r) EXPECT_EQ(j1[static_cast<std::size_t>(r * n + j)], 0.0) << name;
+      }
+    }
+  }
+  EXPECT_GT(load_free, 0);
+  EXPECT_GT(with_load, 0);
 }
 
 // Runs with reference columns take the reference's wheel signals; the swing and the runs without

@@ -24,6 +24,10 @@ namespace wmrid::id::ee {
 // a run's swing offset in a second (bench EquationErrorShipped: faster than one 9-wide pass).
 constexpr int kJetWidth = 8;
 using Jet = ceres::Jet<double, kJetWidth>;
+// With at most 4 estimated parameters (a load-free log once the load's columns are fixed) the
+// blocks use 4-wide Jets: the same derivatives, half the arithmetic.
+constexpr int kNarrowJetWidth = 4;
+using NarrowJet = ceres::Jet<double, kNarrowJetWidth>;
 
 // Raw residuals of the rows k in [lo, hi) of `run` (see identify.hpp) at the estimated
 // parameters x: e[c][k - lo], c = left, right, swing; the swing angle is the logged one less the
@@ -37,6 +41,8 @@ extern template void RawRows<double>(const ParamTable&, const double*, const dou
                                      std::vector<double>[3]);
 extern template void RawRows<Jet>(const ParamTable&, const Jet*, const Jet&, const ConditionedRun&, int, int,
                                   std::vector<Jet>[3]);
+extern template void RawRows<NarrowJet>(const ParamTable&, const NarrowJet*, const NarrowJet&, const ConditionedRun&,
+                                        int, int, std::vector<NarrowJet>[3]);
 
 // Whitened innovation at row k from raw residuals e (indexed from lo) and the AR model; ok(j)
 // tells whether row j is used. Near a gap the lower-order predictors take over.
@@ -68,6 +74,7 @@ struct ChunkResidual {
 };
 extern template bool ChunkResidual::operator()<double>(double const* const*, double*) const;
 extern template bool ChunkResidual::operator()<Jet>(Jet const* const*, Jet*) const;
+extern template bool ChunkResidual::operator()<NarrowJet>(NarrowJet const* const*, NarrowJet*) const;
 
 // The equation-error problem over all runs: one residual block per chunk of rows, bounds and
 // priors.

@@ -267,12 +267,12 @@ Vec3<T> LoadForces(const RobotParams<T>& p, const Motion<T>& m) {
 
 namespace detail {
 
-// Loads depend affinely on u_dot, so they are computed in homogeneous form: every quantity that
-// depends on u_dot is a row over K columns, x = x_c one + x_u U, where `one` (1 x K) carries the
-// constant part and U (3 x K) the accelerations. K = 1 with one = 1, U = u_dot evaluates the
-// loads at one acceleration; K = 4 with one = (1, 0, 0, 0), U = (0 | I) gives in one pass the
-// loads at rest acceleration (column 0) and their derivatives in u_dot (columns 1..3), which the
-// forward dynamics needs to fold the friction into its linear solve.
+// The loads at K accelerations in one pass: every quantity that depends on u_dot is a row over
+// K columns, x = x_c one + x_u U, with `one` = (1, ..., 1) (1 x K) carrying the part that does not
+// depend on u_dot and U (3 x K) the accelerations. K = 1 evaluates at one u_dot; the forward
+// dynamics, which folds the friction into its linear solve, takes K = 4, U = (0 | I): the loads at
+// rest acceleration and at each unit acceleration, with the velocity terms computed once. Each
+// column is the same arithmetic, in the same order, as a K = 1 evaluation at its acceleration.
 template <typename T, int K>
 using Row = Eigen::Matrix<T, 1, K>;
 
@@ -292,23 +292,10 @@ struct LoadRows {
     q.traction_left_N = q.traction_right_N = T(0);
     return q;
   }
-  // The loads at u_dot from the homogeneous form (K = 4): column 0 plus the derivative columns.
-  WheelLoads<T> At(const Vec3<T>& ud) const {
-    static_assert(K == 4, "At() reads the homogeneous form");
-    auto at = [&](const Row<T, K>& x) { return x[0] + x[1] * ud[0] + x[2] * ud[1] + x[3] * ud[2]; };
-    WheelLoads<T> q;
-    q.lateral_left_N = q.lateral_right_N = at(lateral_N);
-    q.vertical_left_N = at(vertical_left_N);
-    q.vertical_right_N = at(vertical_right_N);
-    q.vertical_front_N = at(vertical_front_N);
-    q.vertical_rear_N = at(vertical_rear_N);
-    q.traction_left_N = q.traction_right_N = T(0);
-    return q;
-  }
 };
 
-// Vertical, lateral loads for the accelerations U in homogeneous form (see above; the traction
-// needs the drive torques and is filled in by InverseDynamics).
+// Vertical, lateral loads at the K accelerations U (see above; the traction needs the drive
+// torques and is filled in by InverseDynamics).
 template <typename T, int K>
 LoadRows<T, K> LoadRowsAt(const RobotParams<T>& p, const Motion<T>& m, const Kinematic<T>& k,
                           const Row<T, K>& one, const Eigen::Matrix<T, 3, K>& U) {
@@ -332,16 +319,17 @@ LoadRows<T, K> LoadRowsAt(const RobotParams<T>& p, const Motion<T>& m, const Kin
   // Newton-Euler sums over the bodies: sum m a (x, y), sum (r x m a + dH/dt) (x, y), from each
   // body's position, acceleration a and rate of angular momentum dH/dt (x, y components; the
   // vertical dH/dt enters no moment about a horizontal axis).
-  R sum_max = mD * ud0;
-  R sum_may = (mD * u1 * u6) * one;  // the body at G: a = (u1_dot, u1 u6, 0)
-  R mom_x = R::Zero(), mom_y = R::Zero(), mE_aEz = R::Zero();
+  // Terms that do not depend on u_dot enter as (term) * one: multiplying by 1 changes no bit.
+  R sum_max = R::Zero(), sum_may = R::Zero(), mom_x = R::Zero(), mom_y = R::Zero(), mE_aEz = R::Zero();
   auto add_body = [&](const T& mass, const Vec3<T>& pos, const R& ax, const R& ay, const R& az, const R& hx,
                       const R& hy) {
-    sum_max += mass * ax;
-    sum_may += mass * ay;
-    mom_x += (mass * pos[1]) * az - (mass * pos[2]) * ay + hx;
-    mom_y += (mass * pos[2]) * ax - (mass * pos[0]) * az + hy;
+    const R max = mass * ax, may = mass * ay, maz = mass * az;
+    sum_max += max;
+    sum_may += may;
+    mom_x += (pos[1] * maz - pos[2] * may) + hx;
+    mom_y += (pos[2] * max - pos[0] * maz) + hy;
   };
+  add_body(mD, Vec3<T>::Zero(), ud0, (u1 * u6) * one, R::Zero(), R::Zero(), R::Zero());  // a = (u1_dot, u1 u6, 0)
   for (int side = -1; side <= 1; side += 2) {  // -1 right, +1 left
     const T y = T(side) * b;
     const T w = side > 0 ? k.wl : k.wr;
@@ -359,8 +347,8 @@ LoadRows<T, K> LoadRowsAt(const RobotParams<T>& p, const Motion<T>& m, const Kin
     const auto& IE = p.load.inertia_kgm2;
     const T& s = k.s;
     const T& c = k.c;
-    const R ax = ud0 - (z * s) * ud1 - (i * u6 * u6 + T(2) * z * c * u6 * u7) * one;
-    const R ay = i * ud1 + (z * c) * ud2 + (u1 * u6 - z * s * (u6 * u6 + u7 * u7)) * one;
+    const R ax = ud0 - (z * s) * ud1 - (i * u6 * u6) * one - (T(2) * z * c * u6 * u7) * one;
+    const R ay = i * ud1 + (z * c) * ud2 + (u1 * u6) * one - (z * s * (u6 * u6 + u7 * u7)) * one;
     const R az = (z * s) * ud2 + (z * c * u7 * u7) * one;
     // Inertia of the load in the vehicle frame: R_x(zeta) diag(I1E, I2E, I3E) R_x(zeta)'.
     Mat3<T> Iv = Mat3<T>::Zero();
@@ -370,11 +358,12 @@ LoadRows<T, K> LoadRowsAt(const RobotParams<T>& p, const Motion<T>& m, const Kin
     Iv(1, 2) = Iv(2, 1) = (IE[1] - IE[2]) * s * c;
     // dH/dt = Iv alpha + omega x (Iv omega), omega = (u7, 0, u6), alpha = (u7_dot, u6 u7, u6_dot).
     const Vec3<T> omega(u7, T(0), u6);
-    const Vec3<T> gyro = omega.cross(Iv * omega);
-    const T u67 = u6 * u7;
-    const R hx = Iv(0, 0) * ud2 + (Iv(0, 1) * u67 + gyro[0]) * one + Iv(0, 2) * ud1;
-    const R hy = Iv(1, 0) * ud2 + (Iv(1, 1) * u67 + gyro[1]) * one + Iv(1, 2) * ud1;
-    add_body(mE, Vec3<T>(i, z * s, kh - z * c), ax, ay, az, hx, hy);
+    Eigen::Matrix<T, 3, K> alpha;
+    alpha.row(0) = ud2;
+    alpha.row(1) = (u6 * u7) * one;
+    alpha.row(2) = ud1;
+    const Eigen::Matrix<T, 3, K> hdot = Iv * alpha + omega.cross(Iv * omega) * one;
+    add_body(mE, Vec3<T>(i, z * s, kh - z * c), ax, ay, az, hdot.row(0), hdot.row(1));
     mE_aEz = mE * az;
     zs = z * s;
     ig = i * mE * g;
@@ -388,8 +377,8 @@ LoadRows<T, K> LoadRowsAt(const RobotParams<T>& p, const Motion<T>& m, const Kin
   // Roll and pitch give a 2x2 system in delta = Q3L - Q3R and e = Q3B - Q3F.
   const T a11 = b, a12 = d * (k.sf_hat - k.sb_hat) / T(2);
   const T a21 = -r * (k.rho_l - k.rho_r) / T(2), a22 = (T(2) * l + d * (k.cb_hat - k.cf_hat)) / T(2);
-  const Row<T, K> r1 = R3 - h * R0 + (d * (k.sf_hat + k.sb_hat) / T(2)) * Sc;
-  const Row<T, K> r2 = R4 - (d * (k.cf_hat + k.cb_hat) / T(2)) * Sc + (r * (k.rho_l + k.rho_r) / T(2)) * Sd;
+  const Row<T, K> r1 = R3 - h * R0 + (d * Sc) * (k.sf_hat + k.sb_hat) / T(2);
+  const Row<T, K> r2 = R4 - Sc * d * (k.cf_hat + k.cb_hat) / T(2) + r * (k.rho_l + k.rho_r) * Sd / T(2);
   const T det = a11 * a22 - a12 * a21;
   const Row<T, K> delta = (a22 * r1 - a12 * r2) / det;
   const Row<T, K> e = (a11 * r2 - a21 * r1) / det;
@@ -400,8 +389,8 @@ LoadRows<T, K> LoadRowsAt(const RobotParams<T>& p, const Motion<T>& m, const Kin
   q.vertical_front_N = (Sc - e) / T(2);
   q.vertical_rear_N = (Sc + e) / T(2);
   // Lateral balance: 2 Q2 + castor lateral friction = sum m a_y.
-  const Row<T, K> f_front_y = (-k.kappa_f * l * u6) * q.vertical_front_N;
-  const Row<T, K> f_rear_y = (k.kappa_b * l * u6) * q.vertical_rear_N;
+  const Row<T, K> f_front_y = -k.kappa_f * q.vertical_front_N * l * u6;
+  const Row<T, K> f_rear_y = k.kappa_b * q.vertical_rear_N * l * u6;
   q.lateral_N = (R0 - f_front_y - f_rear_y) / T(2);
   return q;
 }
@@ -413,12 +402,12 @@ WheelLoads<T> LoadsAt(const RobotParams<T>& p, const Motion<T>& m, const Kinemat
   return LoadRowsAt<T, 1>(p, m, k, Row<T, 1>::Constant(T(1)), ud).Column(0);
 }
 
-// The loads in homogeneous form: column 0 at u_dot = 0, columns 1..3 their derivatives in u_dot.
+// The loads at u_dot = 0 (column 0) and at the unit accelerations e_1, e_2, e_3 (columns 1..3).
 template <typename T>
-LoadRows<T, 4> LoadsAffine(const RobotParams<T>& p, const Motion<T>& m, const Kinematic<T>& k) {
+LoadRows<T, 4> LoadsAtRestAndUnit(const RobotParams<T>& p, const Motion<T>& m, const Kinematic<T>& k) {
   Eigen::Matrix<T, 3, 4> U = Eigen::Matrix<T, 3, 4>::Zero();
   U.template rightCols<3>().setIdentity();
-  return LoadRowsAt<T, 4>(p, m, k, Row<T, 4>(T(1), T(0), T(0), T(0)), U);
+  return LoadRowsAt<T, 4>(p, m, k, Row<T, 4>::Constant(T(1)), U);
 }
 
 // Generalised tire and castor friction forces for given loads (third component zero).
@@ -498,17 +487,19 @@ Vec3<T> ForwardDynamics(const RobotParams<T>& p, const Motion<T>& m, const Drive
   rhs[0] += (tl + tr) / r;
   rhs[1] += b * (tr - tl) / r;
 
-  // Friction is linear in the loads and the loads affine in u_dot: f = f0 + F u_dot.
-  const detail::LoadRows<T, 4> q = detail::LoadsAffine(p, m, k);
+  // Friction is affine in u_dot through the loads: f = f0 + F u_dot.
+  const detail::LoadRows<T, 4> q = detail::LoadsAtRestAndUnit(p, m, k);
   const Vec3<T> f0 = detail::FrictionForces(p, m, k, q.Column(0));
   Mat3<T> A = detail::MassMatrixSC(p, k.s, k.c);
   const int n = p.load.present ? 3 : 2;
-  for (int j = 0; j < n; ++j) A.col(j) -= detail::FrictionForces(p, m, k, q.Column(j + 1));
+  for (int j = 0; j < n; ++j) {
+    const Vec3<T> fj = detail::FrictionForces(p, m, k, q.Column(j + 1)) - f0;
+    A.col(j) -= fj;
+  }
   rhs += f0;
-  // A is M less the friction's small load coupling: well conditioned, so its cofactor inverse suffices.
-  const Vec3<T> ud = A.inverse() * rhs;
+  const Vec3<T> ud = A.partialPivLu().solve(rhs);
   if (loads_out) {
-    *loads_out = q.At(ud);
+    *loads_out = detail::LoadsAt(p, m, k, ud);
     detail::FillTraction(p, k, ud, tl, tr, loads_out);
   }
   return ud;
