@@ -63,7 +63,9 @@ TEST(EquationErrorStages, LiveColumnJacobianEqualsFullAutodiff) {
     ASSERT_TRUE(full.Evaluate(blocks, r2.data(), jac2));
     EXPECT_EQ(r1, r2);
     EXPECT_EQ(j1, j2);
-    if (off) EXPECT_EQ(o1, o2);
+    if (off) {
+      EXPECT_EQ(o1, o2);
+    }
     if (!run.load) {
       for (int j = 0; j < n; ++j) {
         const std::string& name = table.entries()[static_cast<std::size_t>(table.estimated()[static_cast<std::size_t>(j)])].name;
