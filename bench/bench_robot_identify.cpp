@@ -17,41 +17,17 @@
 #include <string>
 #include <vector>
 
-#include "robot_runs.hpp"
+#include "robot_cases.hpp"
 #include "wmrid/identification/robot_identify.hpp"
 
 namespace {
 
 using namespace wmrid;
 
-struct Case {
-  RobotFile nominal, truth;
-  id::RobotIdentifyConfig config;
-  std::vector<double> truth_base;
-};
-
-Case Load(const std::string& robot) {
-  Case c;
-  c.nominal = ReadRobotDescription(test::NominalPath(robot));
-  c.truth = ReadRobotDescription(test::TruthPath(robot));
-  c.config = id::DeriveIdentifyConfig(c.nominal, test::NominalPath(robot));
-  id::BaseParameterRequest rq;
-  rq.description = c.truth.model;
-  rq.own_tire = c.truth.own_tire;
-  for (const auto& b : id::ComputeBaseParameters(rq).base) c.truth_base.push_back(b.value);
-  return c;
-}
-
+using Case = test::RobotCase;
+Case Load(const std::string& robot) { return test::LoadRobotCase(robot); }
 id::RobotIdentifyRequest Request(const Case& c, std::uint64_t first_seed, int runs) {
-  id::RobotIdentifyRequest rq;
-  rq.robot = c.nominal;
-  rq.robot_source = test::NominalPath(c.nominal.robot);
-  rq.options.config = c.config;
-  for (int i = 0; i < runs; ++i) {
-    const std::uint64_t s = first_seed + static_cast<std::uint64_t>(i);
-    rq.runs.push_back({"seed" + std::to_string(s), test::SyntheticRun(c.truth, test::TruthPath(c.truth.robot), s)});
-  }
-  return rq;
+  return test::SyntheticRequest(c, first_seed, runs);
 }
 
 const char* kRobots[] = {"tricycle", "omni"};
@@ -77,7 +53,7 @@ int SeedsMain(int seeds, const std::string& only) {
       try {
         const id::RobotIdentifyResult r = id::IdentifyRobot(Request(c, 1000 + 3 * static_cast<std::uint64_t>(s), 3));
         for (std::size_t i = 0; i < ne; ++i) {
-          const double truth = c.truth_base[static_cast<std::size_t>(c.config.estimated[i].base)];
+          const double truth = c.TruthOf(i);
           values[i].push_back(r.estimates[i].value);
           stds[i].push_back(r.estimates[i].std);
           covered[i] += std::abs(r.estimates[i].value - truth) <= 1.96 * r.estimates[i].std;
@@ -94,7 +70,7 @@ int SeedsMain(int seeds, const std::string& only) {
     for (std::size_t i = 0; i < ne; ++i) {
       const std::size_t n = values[i].size();
       if (n < 2) continue;
-      const double truth = c.truth_base[static_cast<std::size_t>(c.config.estimated[i].base)];
+      const double truth = c.TruthOf(i);
       double m = 0, ss = 0, s2 = 0;
       for (double v : values[i]) m += v;
       m /= static_cast<double>(n);

@@ -28,19 +28,6 @@ int FiniteCount(const std::vector<double>& v) {
   return static_cast<int>(std::count_if(v.begin(), v.end(), [](double x) { return std::isfinite(x); }));
 }
 
-Whiteness MeasureWhiteness(const std::vector<double>& whitened) {
-  Whiteness w;
-  const std::vector<double> acf = Autocorrelation(whitened, kWhitenessLags, &w.rows);
-  if (w.rows == 0) return w;
-  w.whitened_rms = Rms(whitened);
-  w.band95 = 1.96 / std::sqrt(static_cast<double>(w.rows));
-  for (int h = 1; h <= kWhitenessLags; ++h) {
-    const double r = acf[static_cast<std::size_t>(h)];
-    w.lags.push_back(r);
-    w.lags_outside_band += std::abs(r) > w.band95;
-  }
-  return w;
-}
 
 // The output error's difference from its equation-error start, per estimated name (a name can be
 // both a table entry and a base combination: once).
@@ -321,6 +308,20 @@ void CheckAdequacy(const IdentifyResult& r, const AdequacyConfig& a, std::vector
 }
 
 }  // namespace
+
+Whiteness MeasureWhiteness(const std::vector<double>& whitened) {
+  Whiteness w;
+  const std::vector<double> acf = Autocorrelation(whitened, kWhitenessLags, &w.rows);
+  if (w.rows == 0) return w;
+  w.whitened_rms = Rms(whitened);
+  w.band95 = 1.96 / std::sqrt(static_cast<double>(w.rows));
+  for (int h = 1; h <= kWhitenessLags; ++h) {
+    const double r = acf[static_cast<std::size_t>(h)];
+    w.lags.push_back(r);
+    w.lags_outside_band += std::abs(r) > w.band95;
+  }
+  return w;
+}
 
 void CheckConfig(const RobotConfig& reference, const IdentifyConfig& config, Method method,
                  const std::string& config_name) {

@@ -42,23 +42,6 @@ Encoders FindEncoders(const robot::RobotDescription<double>& d, const RobotLog& 
   return e;
 }
 
-Whiteness Whitenesses(const std::vector<double>& whitened) {
-  Whiteness w;
-  const std::vector<double> acf = Autocorrelation(whitened, kWhitenessLags, &w.rows);
-  if (w.rows == 0) return w;
-  double ss = 0;
-  for (double v : whitened)
-    if (std::isfinite(v)) ss += v * v;
-  w.whitened_rms = std::sqrt(ss / w.rows);
-  w.band95 = 1.96 / std::sqrt(static_cast<double>(w.rows));
-  for (int h = 1; h <= kWhitenessLags; ++h) {
-    const double r = acf[static_cast<std::size_t>(h)];
-    w.lags.push_back(r);
-    w.lags_outside_band += std::abs(r) > w.band95;
-  }
-  return w;
-}
-
 // The log `log` would have been under description `d`: the same currents held over the same
 // periods, from its first row's angles and `u0`, read through the encoders (quantized).
 RobotLog SimulateLoggedCurrents(const RobotFile& file, const robot::RobotDescription<double>& d, const RobotLog& log,
@@ -317,7 +300,7 @@ RobotIdentifyResult IdentifyRobot(const RobotIdentifyRequest& rq) {
     rep.samples = rq.runs[r].log.size();
     rep.rows = cr.rows_per_run[r];
     for (int j = 0; j < static_cast<int>(cr.speed_names.size()); ++j) {
-      const Whiteness w = Whitenesses(fit.whitened[r][static_cast<std::size_t>(j)]);
+      const Whiteness w = MeasureWhiteness(fit.whitened[r][static_cast<std::size_t>(j)]);
       rep.whiteness.push_back(w);
       const double lag1 = w.lags.empty() ? 0.0 : w.lags[0];
       if (w.rows > 0 && (w.whitened_rms > st.adequacy.max_whitened_rms || std::abs(lag1) > st.adequacy.max_lag1_autocorrelation)) {

@@ -12,7 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "robot_runs.hpp"
+#include "robot_cases.hpp"
 #include "wmrid/datasets/error.hpp"
 #include "wmrid/datasets/robot_description_write.hpp"
 #include "wmrid/identification/robot_identify.hpp"
@@ -20,34 +20,10 @@
 namespace wmrid {
 namespace {
 
-struct Fixture {
-  RobotFile nominal, truth;
-  id::RobotIdentifyConfig config;
-  id::BaseParameterResult truth_base;
-};
-
-Fixture Load(const std::string& robot) {
-  Fixture f;
-  f.nominal = ReadRobotDescription(test::NominalPath(robot));
-  f.truth = ReadRobotDescription(test::TruthPath(robot));
-  f.config = id::DeriveIdentifyConfig(f.nominal, test::NominalPath(robot));
-  id::BaseParameterRequest rq;
-  rq.description = f.truth.model;
-  rq.own_tire = f.truth.own_tire;
-  f.truth_base = id::ComputeBaseParameters(rq);
-  return f;
-}
-
+using Fixture = test::RobotCase;
+Fixture Load(const std::string& robot) { return test::LoadRobotCase(robot); }
 id::RobotIdentifyRequest Request(const Fixture& f, std::uint64_t first_seed, int runs) {
-  id::RobotIdentifyRequest rq;
-  rq.robot = f.nominal;
-  rq.robot_source = test::NominalPath(f.nominal.robot);
-  rq.options.config = f.config;
-  for (int i = 0; i < runs; ++i) {
-    const std::uint64_t seed = first_seed + static_cast<std::uint64_t>(i);
-    rq.runs.push_back({"seed" + std::to_string(seed), test::SyntheticRun(f.truth, test::TruthPath(f.truth.robot), seed)});
-  }
-  return rq;
+  return test::SyntheticRequest(f, first_seed, runs);
 }
 
 void CheckBands(const std::string& robot) {
@@ -59,7 +35,7 @@ void CheckBands(const std::string& robot) {
     ASSERT_EQ(r.estimates.size(), f.truth_base.base.size());
     for (std::size_t i = 0; i < r.estimates.size(); ++i) {
       const id::RobotEstimate& e = r.estimates[i];
-      const double truth = f.truth_base.base[static_cast<std::size_t>(f.config.estimated[i].base)].value;
+      const double truth = f.TruthOf(i);
       std::printf("%s seeds %d-%d %-36s truth %-11.6g nominal %-11.6g identified %-11.6g std %-10.3g error %+.3f %% (%+.2f sigma)\n",
                   robot.c_str(), static_cast<int>(first), static_cast<int>(first + 2), e.name.c_str(), truth, e.nominal,
                   e.value, e.std, truth != 0 ? 100 * (e.value / truth - 1) : NAN, e.std > 0 ? (e.value - truth) / e.std : NAN);

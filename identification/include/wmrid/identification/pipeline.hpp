@@ -92,6 +92,8 @@ struct Whiteness {
   int lags_outside_band = 0;
 };
 inline constexpr int kWhitenessLags = 10;
+// The whiteness of a whitened residual series (NaN entries skipped), for every estimator's report.
+Whiteness MeasureWhiteness(const std::vector<double>& whitened);
 inline constexpr const char* kWhitenessChannelNames[3] = {"wheel_left", "wheel_right", "swing"};
 
 struct RunReport {
