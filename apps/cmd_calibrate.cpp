@@ -1,6 +1,7 @@
 // wmrid calibrate amp | noload | all | generate: the bench calibrations of thesis Appendix B
-// (DESIGN.md §4, §7). Everything is read and fitted before anything is written, so bad input
-// leaves no output behind; each output file is written whole, then renamed.
+// (DESIGN.md §4, §7), for CONCIC III's drives or a robot description's motors (--robot).
+// Everything is read and fitted before anything is written, so bad input leaves no output behind;
+// each output file is written whole, then renamed.
 #include <algorithm>
 #include <filesystem>
 
@@ -11,6 +12,7 @@
 #include "wmrid/calibration/calibrate.hpp"
 #include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/datasets/params_io.hpp"
+#include "wmrid/datasets/robot_description.hpp"
 #include "wmrid/report/calibration_figures.hpp"
 
 namespace wmrid::app {
@@ -21,7 +23,7 @@ namespace cal = wmrid::calibration;
 
 struct CommonOptions {
   std::vector<std::string> data;
-  std::string out, plot_dir, loss = "cauchy", drive;
+  std::string out, plot_dir, loss = "cauchy", drive, robot;
   double loss_scale = 0;
   bool json = false;
   cal::CalibrateRequest q;
@@ -37,10 +39,9 @@ void AddCommon(CLI::App* c, CommonOptions* o, bool with_data) {
       ->check(CLI::IsMember({"cauchy", "huber", "none"}));
   c->add_option("--loss-scale", o->loss_scale, "loss scale in the units of the fitted quantity (0: from the residuals)")
       ->check(CLI::NonNegativeNumber);
-  if (with_data) {
-    c->add_option("--drive", o->drive, "drive the data belong to (default: from the file's metadata)")
-        ->check(CLI::IsMember({"left", "right"}));
-  }
+  if (with_data) c->add_option("--drive", o->drive, "drive the data belong to (default: from the file's metadata)");
+  c->add_option("--robot", o->robot, "robot description whose motors the data are for (default: CONCIC III's left, right)")
+      ->check(CLI::ExistingFile);
   c->add_flag("--json", o->json, "print one JSON object on stdout");
 }
 
@@ -74,17 +75,14 @@ cal::CalibrateResult Calibrate(CommonOptions& o, const std::vector<std::string>&
   cal::CalibrateRequest& q = o.q;
   for (const auto& f : amps) q.amplifiers.push_back(cal::ReadAmplifierData(f));
   for (const auto& f : sets) q.noload.push_back(cal::ReadNoloadData(f, o.armature_resistance_ohm, o.gear_ratio));
-  if (!o.drive.empty()) q.drive = o.drive == "left" ? cal::Side::kLeft : cal::Side::kRight;
+  if (!o.robot.empty() && amps.size() + sets.size() > 0) q.drives = cal::DescriptionDrives(ReadRobotDescription(o.robot));
+  if (!o.drive.empty()) q.drive = o.drive;
   q.amplifier.fit.loss = cal::ParseLoss(o.loss);
   q.amplifier.fit.loss_scale = o.loss_scale;
   q.amplifier.hysteresis = !o.no_hysteresis;
   const cal::CalibrateResult r = cal::Calibrate(q);
   for (const auto& w : r.warnings) Progress("wmrid: warning: " + w);
-  if (!r.not_used.empty() && !quiet) {
-    std::string list;
-    for (const auto& u : r.not_used) list += "\n  " + u;
-    Progress("calibrate all: not used (it reads AMP_*.csv and Set_*.csv only):" + list);
-  }
+  if (!r.not_used.empty() && !quiet) Progress(cal::NotUsedText(r));
   // Render every figure first: a failure there must not leave a calibration file behind either.
   wmrid::Json outputs = wmrid::Json::object();
   if (!o.plot_dir.empty()) {
@@ -117,20 +115,19 @@ cal::CalibrateResult Calibrate(CommonOptions& o, const std::vector<std::string>&
   return r;
 }
 
-// `calibrate all`: the folder's AMP_*.csv and Set_*.csv; every other entry is listed as not used.
+// `calibrate all`: the folder's bench files (CONCIC III's AMP_*.csv and Set_*.csv, or with --robot
+// by their metadata); every other entry is listed as not used.
 cal::CalibrateResult CalibrateFolder(CommonOptions& o, const std::string& dir, bool quiet = false) {
-  std::vector<NamedPath> inputs;
   const bool allow_missing = o.q.allow_missing;
   try {
-    o.q = cal::ReadBenchFolder(dir);
+    o.q = o.robot.empty() ? cal::ReadBenchFolder(dir)
+                          : cal::ReadBenchFolder(dir, cal::DescriptionDrives(ReadRobotDescription(o.robot)));
     o.q.allow_missing = allow_missing;
   } catch (const InputError& e) {
     if (e.file != dir) throw;  // a bench file's own problem, with its line and key
     throw BadArgument("--dir " + dir + ": " + e.message);
   }
-  for (const auto& a : o.q.amplifiers) inputs.push_back({"--dir", a.path});
-  for (const auto& n : o.q.noload)
-    for (const auto& p : n.paths) inputs.push_back({"--dir", p});
+  const std::vector<NamedPath> inputs = Inputs(cal::InputPaths(o.q), "--dir");
   try {
     return Calibrate(o, {}, {}, inputs, quiet);
   } catch (const std::invalid_argument& e) {
@@ -175,34 +172,33 @@ void AddCalibrateCommand(CLI::App& app) {
 
   auto all_o = std::make_shared<CommonOptions>();
   auto dir = std::make_shared<std::string>();
-  CLI::App* all = cal_cmd->add_subcommand("all", "every AMP_*.csv and Set_*.csv of a folder, one calibration file");
-  all->add_option("--dir", *dir, "folder of the bench data")->required()->check(CLI::ExistingDirectory);
+  CLI::App* all = cal_cmd->add_subcommand("all", "every bench file of a folder (CONCIC III's AMP_*.csv and Set_*.csv; with "
+                                                 "--robot each file's '# drive:'), one calibration file");
+  all->add_option("--dir,--folder", *dir, "folder of the bench data")->required()->check(CLI::ExistingDirectory);
   AddCommon(all, all_o.get(), false);
   all->add_flag("--allow-missing", all_o->q.allow_missing,
                 "write the calibration even if a drive lacks its amplifier line or a no-load curve (the "
                 "parameters' own values stay for it)");
   all->callback([all_o, dir] { CalibrateFolder(*all_o, *dir); });
 
-  auto truth = std::make_shared<std::string>();
+  auto truth = std::make_shared<std::string>(), robot = std::make_shared<std::string>();
   auto out_dir = std::make_shared<std::string>();
   auto seed = std::make_shared<std::uint64_t>(0);
   CLI::App* gen = cal_cmd->add_subcommand(
-      "generate", "write SYNTHETIC bench data (AMP_A/B, Set_A/B forward/reverse) from a truth parameter file");
-  gen->add_option("--truth", *truth, "truth parameter file (e.g. datasets/concic3/truth.yaml)")
-      ->required()
-      ->check(CLI::ExistingFile);
+      "generate", "write SYNTHETIC bench data from a truth: CONCIC III's AMP_A/B, Set_A/B forward/reverse (--truth), or "
+                  "AMP_<m>, Set_<m>_forward/reverse per motor of a description (--robot)");
+  auto* t = gen->add_option("--truth", *truth, "truth parameter file (e.g. datasets/concic3/truth.yaml)")->check(CLI::ExistingFile);
+  gen->add_option("--robot", *robot, "truth robot description (e.g. tests/data/robots/omni_truth.yaml)")
+      ->check(CLI::ExistingFile)->excludes(t);
   gen->add_option("--out-dir", *out_dir, "folder to write the CSV files into (must exist)")
       ->required()
       ->check(CLI::ExistingDirectory);
   AddSeedOption(gen, "--seed", seed.get(), "seed of the noise and of the outliers")->required();
-  gen->callback([truth, out_dir, seed] {
-    const RobotConfig t = ReadParams(*truth);
-    const auto files = cal::GenerateBench(t, *seed);
-    std::vector<NamedPath> outputs;
-    for (const auto& f : files) outputs.push_back({"--out-dir", (fs::path(*out_dir) / f.name).string()});
-    CheckOutputsAreNotInputs({{"--truth", *truth}}, outputs);
-    for (const auto& f : files) WriteFileAtomic((fs::path(*out_dir) / f.name).string(), f.content);
-    for (const auto& f : files) Progress("wrote " + (fs::path(*out_dir) / f.name).string());
+  gen->callback([truth, robot, out_dir, seed] {
+    if (truth->empty() == robot->empty()) throw BadArgument("give --truth (CONCIC III) or --robot (a description)");
+    const auto files = robot->empty() ? cal::GenerateBench(ReadParams(*truth), *seed)
+                                      : cal::GenerateBench(ReadRobotDescription(*robot), *robot, *seed);
+    for (const auto& f : cal::WriteBench(files, *out_dir, {{"--truth", *truth}, {"--robot", *robot}})) Progress("wrote " + f);
   });
 }
 

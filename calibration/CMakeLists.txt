@@ -4,6 +4,7 @@
 wmrid_layer(NAME calibration
   SOURCES
     src/robust_fit.cpp
+    src/drives.cpp
     src/amplifier.cpp
     src/noload.cpp
     src/bench_generator.cpp

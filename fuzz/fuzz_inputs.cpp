@@ -201,7 +201,7 @@ void OneAmplifier(std::string_view bytes) {
     CheckFinite("dac_V", d.dac_V[i]);
     CheckFinite("current_A", d.current_A[i]);
   }
-  calibration::AmplifierSide(d);
+  calibration::AmplifierDrive(d, calibration::Concic3Drives());
 }
 
 void OneNoload(std::string_view bytes) {
@@ -218,7 +218,7 @@ void OneNoload(std::string_view bytes) {
   CheckSameSize("line", d.line, n, false);
   CheckFinite("armature_resistance_ohm", d.armature_resistance_ohm);
   CheckFinite("gear_ratio", d.gear_ratio);
-  calibration::MotorSetSide(d);
+  calibration::NoloadDrive(d, calibration::Concic3Drives());
 }
 
 // ---- identification configs (file only) ----

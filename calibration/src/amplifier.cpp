@@ -39,8 +39,6 @@ bool Fittable(const std::vector<double>& x, const std::vector<std::size_t>& idx)
 
 }  // namespace
 
-const char* SideName(Side side) { return side == Side::kLeft ? "left" : "right"; }
-
 double TwoSidedNormalQuantile(double confidence) {
   if (!(confidence > 0 && confidence < 1)) throw std::invalid_argument("confidence must be in (0, 1)");
   // Solve erfc(z / sqrt 2) = 1 - confidence by bisection: monotone, no library quantile needed.
@@ -65,6 +63,8 @@ AmplifierData ReadAmplifierData(const std::string& path) {
   d.name = t.Meta("amplifier").value_or("");
   d.serial = t.Meta("serial").value_or("");
   d.channel = t.Meta("channel").value_or("");
+  d.drive = t.Meta("drive").value_or("");
+  d.drive_line = t.MetaLine("drive");
   d.dac_V = t.Column("dac_V");
   d.current_A = t.Column("current_A");
   if (t.Has("pin9_V")) d.pin9_V = t.Column("pin9_V");
@@ -83,12 +83,16 @@ AmplifierData ReadAmplifierData(const std::string& path) {
   return d;
 }
 
-Side AmplifierSide(const AmplifierData& data) {
-  if (data.name == "AMP_A") return Side::kLeft;
-  if (data.name == "AMP_B") return Side::kRight;
-  throw InputError(data.path, 0, 0, "amplifier",
-                   data.name.empty() ? "metadata '# amplifier:' is missing (AMP_A or AMP_B; or pass --drive)"
-                                     : "unknown amplifier '" + data.name + "' (AMP_A or AMP_B; or pass --drive)");
+std::string AmplifierDrive(const AmplifierData& data, const BenchDrives& drives) {
+  std::string why;
+  const std::string drive = TellDrive(data.path, data.drive, data.drive_line, "amplifier", data.name, drives, &why);
+  if (!drive.empty()) return drive;
+  if (drives.Has("left") && drives.Has("right") && drives.names.size() == 2) {
+    throw InputError(data.path, 0, 0, "amplifier",
+                     data.name.empty() ? "metadata '# amplifier:' is missing (AMP_A or AMP_B; or pass --drive)"
+                                       : "unknown amplifier '" + data.name + "' (AMP_A or AMP_B; or pass --drive)");
+  }
+  throw InputError(data.path, 0, 0, "drive", why + "; or pass --drive");
 }
 
 bool FitAmplifier(const AmplifierData& d, const AmplifierFitOptions& options, AmplifierFit* out, std::string* why) {

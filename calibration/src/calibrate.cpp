@@ -4,6 +4,8 @@
 #include <cctype>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <stdexcept>
 
 #include "wmrid/calibration/format.hpp"
@@ -25,12 +27,12 @@ std::vector<AmplifierCalibration> FitAmplifiers(const CalibrateRequest& q) {
   for (const AmplifierData& data : q.amplifiers) {
     AmplifierCalibration j;
     j.data = data;
-    j.side = q.drive ? *q.drive : AmplifierSide(j.data);
+    j.drive = q.drive ? *q.drive : AmplifierDrive(j.data, q.drives);
     j.name = j.data.name.empty() ? std::filesystem::path(j.data.path).stem().string() : j.data.name;
     for (const auto& other : jobs) {
-      if (other.side == j.side) {
-        throw std::invalid_argument(j.data.path + " and " + other.data.path + " are both for the " +
-                                    SideName(j.side) + " drive: give one amplifier file per drive");
+      if (other.drive == j.drive) {
+        throw std::invalid_argument(j.data.path + " and " + other.data.path + " are both for the " + j.drive +
+                                    " drive: give one amplifier file per drive");
       }
     }
     std::string why;
@@ -46,9 +48,9 @@ std::vector<NoloadCalibration> FitNoloads(const CalibrateRequest& q) {
   opt.torque_constant_fit = opt.fit;
   std::vector<NoloadCalibration> jobs;
   for (const NoloadData& d : q.noload) {
-    const Side side = q.drive ? *q.drive : MotorSetSide(d);
-    auto it = std::find_if(jobs.begin(), jobs.end(), [&](const NoloadCalibration& j) { return j.side == side; });
-    if (it == jobs.end()) jobs.push_back({d, side, {}});
+    const std::string drive = q.drive ? *q.drive : NoloadDrive(d, q.drives);
+    auto it = std::find_if(jobs.begin(), jobs.end(), [&](const NoloadCalibration& j) { return j.drive == drive; });
+    if (it == jobs.end()) jobs.push_back({d, drive, {}});
     else MergeNoloadData(it->data, d);
   }
   for (auto& j : jobs) {
@@ -60,14 +62,15 @@ std::vector<NoloadCalibration> FitNoloads(const CalibrateRequest& q) {
 
 // Every drive needs its amplifier line and both no-load curves; a missing one would silently keep
 // the parameters' nominal curve.
-std::vector<std::string> MissingCurves(const CalibrateResult& r) {
+std::vector<std::string> MissingCurves(const CalibrateResult& r, const BenchDrives& drives) {
   std::vector<std::string> missing;
-  for (Side side : {Side::kLeft, Side::kRight}) {
-    const std::string p = std::string("drive.") + SideName(side) + ".";
-    if (std::none_of(r.amplifiers.begin(), r.amplifiers.end(), [&](const auto& j) { return j.side == side; })) {
-      missing.push_back(p + "amplifier (no AMP_*.csv for it)");
+  const bool concic3 = drives.key_prefix == Concic3Drives().key_prefix;
+  for (const std::string& drive : drives.names) {
+    const std::string p = drives.key_prefix + drive + ".";
+    if (std::none_of(r.amplifiers.begin(), r.amplifiers.end(), [&](const auto& j) { return j.drive == drive; })) {
+      missing.push_back(p + (concic3 ? "amplifier (no AMP_*.csv for it)" : "amplifier (no amplifier file for it)"));
     }
-    const auto set = std::find_if(r.noload.begin(), r.noload.end(), [&](const auto& j) { return j.side == side; });
+    const auto set = std::find_if(r.noload.begin(), r.noload.end(), [&](const auto& j) { return j.drive == drive; });
     if (set == r.noload.end() || !set->fit.forward) missing.push_back(p + "noload_current_A.forward");
     if (set == r.noload.end() || !set->fit.reverse) missing.push_back(p + "noload_current_A.reverse");
   }
@@ -96,14 +99,14 @@ Json FitJson(const FitResult& f, const std::vector<std::string>& names) {
   return j;
 }
 
-void AmplifierJson(const AmplifierCalibration& j, Json* out) {
+void AmplifierJson(const AmplifierCalibration& j, const std::string& key_prefix, Json* out) {
   const auto& f = j.fit.line.fit;
-  const std::string p = std::string("drive.") + SideName(j.side) + ".amplifier.";
+  const std::string p = key_prefix + j.drive + ".amplifier.";
   (*out)["fits"][p + "gain_A_per_V"] = ValueStdJson(f.coef[1], f.std[1]);
   (*out)["fits"][p + "offset_A"] = ValueStdJson(f.coef[0], f.std[0]);
   Json a = FitJson(f, {"offset_A", "gain_A_per_V"});
   a["file"] = j.data.path;
-  a["drive"] = SideName(j.side);
+  a["drive"] = j.drive;
   a["serial"] = j.data.serial;
   const std::size_t mi = j.fit.line.index[f.max_residual_index];
   a["largest_residual"] = Json{{"A", f.residuals[f.max_residual_index]},
@@ -139,11 +142,11 @@ void AmplifierJson(const AmplifierCalibration& j, Json* out) {
   (*out)["amplifiers"][j.name] = a;
 }
 
-void NoloadJson(const NoloadCalibration& j, Json* out) {
+void NoloadJson(const NoloadCalibration& j, const std::string& key_prefix, Json* out) {
   const auto& d = j.data;
-  const std::string p = std::string("drive.") + SideName(j.side) + ".";
+  const std::string p = key_prefix + j.drive + ".";
   Json s = Json{{"files", d.paths},
-                {"drive", SideName(j.side)},
+                {"drive", j.drive},
                 {"armature_resistance_ohm", d.armature_resistance_ohm},
                 {"gear_ratio", d.gear_ratio}};
   for (const auto* df : {&j.fit.forward, &j.fit.reverse}) {
@@ -181,7 +184,7 @@ std::string AmplifierText(const AmplifierCalibration& j) {
   std::snprintf(b, sizeof b, "%s (%s drive): I = g V + o, g = %s A/V, o = %s A\n"
                 "  R^2 %.6f (weighted %.7f), largest residual %.3g A at %s, %zu clamped points excluded, "
                 "%zu outliers\n",
-                j.name.c_str(), SideName(j.side), FormatValueStd(f.coef[1], f.std[1]).c_str(),
+                j.name.c_str(), j.drive.c_str(), FormatValueStd(f.coef[1], f.std[1]).c_str(),
                 FormatValueStd(f.coef[0], f.std[0]).c_str(), f.r_squared, f.r_squared_weighted,
                 f.residuals[f.max_residual_index], Where(j.data.path, j.data.line[mi]).c_str(),
                 j.fit.saturated.size(), f.outliers.size());
@@ -237,16 +240,119 @@ std::string NoloadText(const NoloadCalibration& j) {
   return text;
 }
 
+// A CSV file's leading `# key: value` metadata (with their lines) and its header's column names,
+// read without the table: enough to tell what a file of the folder is.
+struct CsvHead {
+  std::map<std::string, std::pair<std::string, int>> meta;  // value, line
+  std::vector<std::string> header;
+};
+
+std::string Trim(const std::string& s) {
+  const auto a = s.find_first_not_of(" \t\r");
+  if (a == std::string::npos) return "";
+  return s.substr(a, s.find_last_not_of(" \t\r") - a + 1);
+}
+
+CsvHead ReadCsvHead(const std::string& path) {
+  CsvHead h;
+  std::ifstream f(path, std::ios::binary);
+  std::string line;
+  for (int n = 1; std::getline(f, line); ++n) {
+    if (n == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
+    if (Trim(line).empty()) continue;
+    if (line[0] != '#') {
+      for (std::size_t at = 0;;) {
+        const auto comma = line.find(',', at);
+        h.header.push_back(Trim(line.substr(at, comma == std::string::npos ? std::string::npos : comma - at)));
+        if (comma == std::string::npos) break;
+        at = comma + 1;
+      }
+      break;
+    }
+    const auto colon = line.find(':');
+    if (colon != std::string::npos) h.meta.emplace(Trim(line.substr(1, colon - 1)), std::make_pair(Trim(line.substr(colon + 1)), n));
+  }
+  return h;
+}
+
+enum class BenchKind { kNone, kAmplifier, kNoload };
+
+// What a folder entry is, from its metadata (never its name); *why says why it is not used.
+BenchKind KindOf(const std::filesystem::directory_entry& e, const BenchDrives& drives, std::string* why) {
+  if (!e.is_regular_file() || e.path().extension() != ".csv") {
+    *why = "not a .csv file";
+    return BenchKind::kNone;
+  }
+  const std::string path = e.path().string();
+  const CsvHead h = ReadCsvHead(path);
+  const auto meta = [&](const char* key) { return h.meta.count(key) ? h.meta.at(key) : std::make_pair(std::string(), 0); };
+  const auto column = [&](const char* c) { return std::find(h.header.begin(), h.header.end(), c) != h.header.end(); };
+  const bool amp = h.meta.count("amplifier") > 0, set = h.meta.count("motor_set") > 0, named = h.meta.count("drive") > 0;
+  BenchKind kind = BenchKind::kNone;
+  if (amp && set) {
+    *why = "both '# amplifier:' and '# motor_set:' metadata: an amplifier file or a no-load run?";
+  } else if (amp || (!set && named && column("dac_V"))) {
+    kind = BenchKind::kAmplifier;
+  } else if (set || (named && column("voltage_V"))) {
+    kind = BenchKind::kNoload;
+  } else {
+    *why = named ? "a '# drive:' but neither a dac_V (amplifier) nor a voltage_V (no-load) column"
+                 : "no bench metadata ('# drive:', '# amplifier:' or '# motor_set:')";
+  }
+  if (kind == BenchKind::kNone) return kind;
+  const std::string legacy_key = kind == BenchKind::kAmplifier ? "amplifier" : "motor_set";
+  const std::string drive = TellDrive(path, meta("drive").first, meta("drive").second, legacy_key,
+                                      meta(legacy_key.c_str()).first, drives, why);
+  return drive.empty() ? BenchKind::kNone : kind;
+}
+
 }  // namespace
+
+CalibrateRequest ReadBenchFolder(const std::string& folder, const BenchDrives& drives) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) throw InputError(folder, 0, 0, "", "not a folder");
+  std::vector<fs::directory_entry> entries{fs::directory_iterator(folder), fs::directory_iterator()};
+  std::sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) { return a.path() < b.path(); });
+  CalibrateRequest q;
+  q.drives = drives;
+  for (const auto& e : entries) {
+    std::string why;
+    const BenchKind kind = KindOf(e, drives, &why);
+    if (kind == BenchKind::kAmplifier) q.amplifiers.push_back(ReadAmplifierData(e.path().string()));
+    if (kind == BenchKind::kNoload) q.noload.push_back(ReadNoloadData(e.path().string(), 0, 0));
+    if (kind != BenchKind::kNone) continue;
+    q.not_used.push_back(e.path().string());
+    q.not_used_why.push_back(why);
+  }
+  if (q.amplifiers.empty() && q.noload.empty()) {
+    throw InputError(folder, 0, 0, "", "no bench files (CSV with '# drive:', '# amplifier:' or '# motor_set:' metadata)");
+  }
+  q.require_every_drive = true;
+  return q;
+}
+
+std::vector<std::string> InputPaths(const CalibrateRequest& q) {
+  std::vector<std::string> paths;
+  for (const auto& a : q.amplifiers) paths.push_back(a.path);
+  for (const auto& n : q.noload) paths.insert(paths.end(), n.paths.begin(), n.paths.end());
+  return paths;
+}
 
 CalibrateResult Calibrate(const CalibrateRequest& q) {
   CalibrateResult r;
   r.all = q.require_every_drive;
   r.not_used = q.not_used;
+  r.not_used_why = q.not_used_why;
+  if (q.drive && !q.drives.Has(*q.drive)) {
+    throw std::invalid_argument("drive '" + *q.drive + "' is no drive of robot '" + q.drives.robot + "' (" +
+                                q.drives.List() + ")");
+  }
+  r.output = CalibrationOutput::For(q.drives);
   r.amplifiers = FitAmplifiers(q);
   r.noload = FitNoloads(q);
   if (q.require_every_drive) {
-    r.missing = MissingCurves(r);
+    r.missing = MissingCurves(r, q.drives);
     if (!r.missing.empty()) {
       std::string list;
       for (const auto& m : r.missing) list += "\n  " + m;
@@ -258,15 +364,14 @@ CalibrateResult Calibrate(const CalibrateRequest& q) {
     }
   }
   for (const auto& j : r.amplifiers) {
-    AddAmplifier(j.side, j.fit, &r.output);
+    AddAmplifier(j.drive, j.fit, &r.output);
     r.warnings.insert(r.warnings.end(), j.fit.warnings.begin(), j.fit.warnings.end());
   }
   for (const auto& j : r.noload) {
-    AddNoload(j.side, j.fit, &r.output);
+    AddNoload(j.drive, j.fit, &r.output);
     r.warnings.insert(r.warnings.end(), j.fit.warnings.begin(), j.fit.warnings.end());
   }
-  r.output.config.robot = "concic3";
-  r.output.config.description = "bench calibration (wmrid calibrate) of the drives; " + std::string(kStdNote);
+  r.output.description = "bench calibration (wmrid calibrate) of the drives; " + std::string(kStdNote);
   return r;
 }
 
@@ -295,13 +400,18 @@ CalibrateRequest ReadBenchFolder(const std::string& folder) {
 
 Json ToJson(const CalibrateResult& r, const Json& outputs) {
   Json j = Json::object();
-  for (const auto& a : r.amplifiers) AmplifierJson(a, &j);
-  for (const auto& n : r.noload) NoloadJson(n, &j);
+  for (const auto& a : r.amplifiers) AmplifierJson(a, r.output.key_prefix, &j);
+  for (const auto& n : r.noload) NoloadJson(n, r.output.key_prefix, &j);
   j["std_note"] = kStdNote;
   j["outputs"] = outputs;
   j["warnings"] = r.warnings;
   if (r.all) {
     j["not_used"] = r.not_used;
+    if (!r.not_used_why.empty()) {
+      Json why = Json::object();
+      for (std::size_t k = 0; k < r.not_used.size() && k < r.not_used_why.size(); ++k) why[r.not_used[k]] = r.not_used_why[k];
+      j["not_used_why"] = why;
+    }
     j["missing"] = r.missing;
   }
   return j;
@@ -314,16 +424,21 @@ std::string FormatText(const CalibrateResult& r) {
   return text + kStdNote + "\n";
 }
 
+std::string NotUsedText(const CalibrateResult& r) {
+  if (r.not_used.empty()) return "";
+  std::string text = r.not_used_why.empty() ? "calibrate all: not used (it reads AMP_*.csv and Set_*.csv only):"
+                                            : "calibrate all: not used:";
+  for (std::size_t k = 0; k < r.not_used.size(); ++k)
+    text += "\n  " + r.not_used[k] + (k < r.not_used_why.size() ? ": " + r.not_used_why[k] : "");
+  return text;
+}
+
 void WriteCalibration(const std::string& path, const CalibrateResult& r) {
   const auto dot = path.find_last_of('.');
   std::string ext = dot == std::string::npos ? "" : path.substr(dot + 1);
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  // FormatParams rejects an unknown extension; the path's own check (WriteParams') names the file.
   if (ext != "yaml" && ext != "yml" && ext != "json") {
-    std::vector<std::string> keys = r.output.keys;
-    keys.push_back("description");
-    WriteParams(path, r.output.config, &r.output.std, &keys);
-    return;
+    throw InputError(path, 0, 0, "", "unsupported parameter file extension '" + ext + "' (use .yaml, .yml or .json)");
   }
   WriteFileAtomic(path, FormatCalibration(r.output, ext));
 }

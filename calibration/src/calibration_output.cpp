@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "wmrid/datasets/csv.hpp"
+#include "wmrid/datasets/robot_description.hpp"
 
 namespace wmrid::calibration {
 namespace {
@@ -34,15 +35,37 @@ void PutCovariance(CalibrationOutput* out, std::vector<std::string> names, const
 
 std::string Quoted(const std::string& s) { return "\"" + s + "\""; }
 
-DriveParams<double>& Drive(Side side, CalibrationOutput* out) {
-  return side == Side::kLeft ? out->config.physical.left : out->config.physical.right;
+DriveParams<double>& Drive(const std::string& drive, CalibrationOutput* out) {
+  for (std::size_t m = 0; m < out->drive_names.size(); ++m)
+    if (out->drive_names[m] == drive) return out->drives[m];
+  throw std::invalid_argument("'" + drive + "' is no drive of robot '" + out->robot + "'");
+}
+
+// A key of the output as the description schema names it: drives.<d>.<field>.
+std::string FileKey(const CalibrationOutput& out, const std::string& key) {
+  return key.rfind(out.key_prefix, 0) == 0 ? "drives." + key.substr(out.key_prefix.size()) : key;
 }
 
 }  // namespace
 
-void AddAmplifier(Side side, const AmplifierFit& fit, CalibrationOutput* out) {
-  const std::string p = std::string("drive.") + SideName(side) + ".amplifier.";
-  DriveParams<double>& d = Drive(side, out);
+CalibrationOutput CalibrationOutput::For(const BenchDrives& drives) {
+  CalibrationOutput o;
+  o.robot = drives.robot;
+  o.key_prefix = drives.key_prefix;
+  o.drive_names = drives.names;
+  o.drives.assign(drives.names.size(), DriveParams<double>{});
+  return o;
+}
+
+const DriveParams<double>* CalibrationOutput::Drive(const std::string& name) const {
+  for (std::size_t m = 0; m < drive_names.size(); ++m)
+    if (drive_names[m] == name) return &drives[m];
+  return nullptr;
+}
+
+void AddAmplifier(const std::string& drive, const AmplifierFit& fit, CalibrationOutput* out) {
+  const std::string p = out->key_prefix + drive + ".amplifier.";
+  DriveParams<double>& d = Drive(drive, out);
   const FitResult& f = fit.line.fit;
   Put(out, p + "gain_A_per_V", &d.amplifier_gain_A_per_V, {f.coef[1]}, {f.std[1]});
   Put(out, p + "offset_A", &d.amplifier_offset_A, {f.coef[0]}, {f.std[0]});
@@ -53,9 +76,9 @@ void AddAmplifier(Side side, const AmplifierFit& fit, CalibrationOutput* out) {
   }
 }
 
-void AddNoload(Side side, const NoloadFit& fit, CalibrationOutput* out) {
-  const std::string p = std::string("drive.") + SideName(side) + ".";
-  DriveParams<double>& d = Drive(side, out);
+void AddNoload(const std::string& drive, const NoloadFit& fit, CalibrationOutput* out) {
+  const std::string p = out->key_prefix + drive + ".";
+  DriveParams<double>& d = Drive(drive, out);
   for (const auto* dir : {&fit.forward, &fit.reverse}) {
     if (!*dir) continue;
     const bool forward = dir == &fit.forward;
@@ -70,9 +93,18 @@ void AddNoload(Side side, const NoloadFit& fit, CalibrationOutput* out) {
 }
 
 std::string FormatCalibration(const CalibrationOutput& output, const std::string& ext) {
-  std::vector<std::string> keys = output.keys;
+  // The drives as a description holds them; only `keys` (and the description) are written.
+  RobotFile file;
+  file.robot = output.robot;
+  file.description = output.description;
+  file.model.name = output.robot;
+  file.model.drive_names = output.drive_names;
+  file.model.drives = output.drives;
+  std::vector<std::string> keys;
+  for (const std::string& k : output.keys) keys.push_back(FileKey(output, k));
   keys.push_back("description");
-  std::string text = FormatParams(output.config, ext, &output.std, &keys);
+  for (const auto& [k, v] : output.std.std) file.std[FileKey(output, k)] = v;
+  std::string text = FormatRobotDescription(file, ext, &keys);
   if (output.covariance.empty()) return text;
   const bool json = ext == "json" || ext == ".json" || ext == "JSON" || ext == ".JSON";
   std::string blocks;

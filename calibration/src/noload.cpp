@@ -68,7 +68,9 @@ NoloadData ReadNoloadData(const std::string& path, double armature_resistance_oh
   const CsvTable t = ReadCsv(path, opt);
   NoloadData d;
   d.paths = {path};
-  d.motor_set = t.Meta("motor_set").value_or("");
+  d.drive = t.Meta("drive").value_or("");
+  d.drive_line = t.MetaLine("drive");
+  d.motor_set = t.Meta("motor_set").value_or(d.drive);
   if (d.motor_set.empty()) throw InputError(path, 0, 0, "motor_set", "metadata '# motor_set:' is missing");
   d.armature_resistance_ohm = MetaNumber(t, "armature_resistance_ohm", armature_resistance_ohm);
   d.gear_ratio = MetaNumber(t, "gear_ratio", gear_ratio);
@@ -104,11 +106,15 @@ void MergeNoloadData(NoloadData& into, const NoloadData& more) {
   for (std::size_t f : more.file) into.file.push_back(base + f);
 }
 
-Side MotorSetSide(const NoloadData& d) {
-  if (d.motor_set == "Set_A") return Side::kLeft;
-  if (d.motor_set == "Set_B") return Side::kRight;
-  throw InputError(d.paths.front(), 0, 0, "motor_set",
-                   "unknown motor set '" + d.motor_set + "' (Set_A or Set_B; or pass --drive)");
+std::string NoloadDrive(const NoloadData& d, const BenchDrives& drives) {
+  std::string why;
+  const std::string drive = TellDrive(d.paths.front(), d.drive, d.drive_line, "motor_set", d.motor_set, drives, &why);
+  if (!drive.empty()) return drive;
+  if (drives.Has("left") && drives.Has("right") && drives.names.size() == 2) {
+    throw InputError(d.paths.front(), 0, 0, "motor_set",
+                     "unknown motor set '" + d.motor_set + "' (Set_A or Set_B; or pass --drive)");
+  }
+  throw InputError(d.paths.front(), 0, 0, "drive", why + "; or pass --drive");
 }
 
 bool FitNoload(const NoloadData& d, const NoloadFitOptions& options, NoloadFit* out, std::string* why) {

@@ -70,7 +70,7 @@ TEST(CalibrationCovariance, WrittenWithTheCalibrationAndReadBack) {
     EXPECT_NE(c.covariance(off, gain), 0.0) << "the amplifier line's offset and gain are correlated";
     RobotConfig p = ReadParams("datasets/concic3/nominal.yaml");
     ApplyParamOverlay(path, p);
-    EXPECT_EQ(p.physical.left.torque_constant_Nm_per_A, cal.output.config.physical.left.torque_constant_Nm_per_A);
+    EXPECT_EQ(p.physical.left.torque_constant_Nm_per_A, cal.output.Drive("left")->torque_constant_Nm_per_A);
   }
 }
 

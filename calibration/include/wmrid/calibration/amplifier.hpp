@@ -2,8 +2,9 @@
 //
 // Data (DESIGN.md §4): `dac_V` [V], `current_A` [A], optional `pin9_V` (reference signal read back
 // from the amplifier) and `pin8_V` (current monitor), optional `branch` = up / down, the direction
-// the DAC ramp was moving when the point was taken. Metadata `amplifier` (AMP_A -> left drive,
-// AMP_B -> right), `serial`, `channel`.
+// the DAC ramp was moving when the point was taken. Metadata `drive` (a motor of the robot
+// description), `amplifier` (for CONCIC III AMP_A -> left drive, AMP_B -> right: drives.hpp),
+// `serial`, `channel`.
 //
 // The fit excludes the points on the amplifier's current clamp, fits the line with a robust loss,
 // tests hysteresis by fitting the up and down branches separately, and fits the read-back pins:
@@ -16,15 +17,15 @@
 #include <string>
 #include <vector>
 
+#include "wmrid/calibration/drives.hpp"
 #include "wmrid/calibration/robust_fit.hpp"
 
 namespace wmrid::calibration {
 
-enum class Side { kLeft, kRight };
-const char* SideName(Side side);  // "left", "right"
-
 struct AmplifierData {
   std::string path, name, serial, channel;
+  std::string drive;                                     // `# drive:`, empty when absent
+  int drive_line = 0;                                    // its file line
   std::vector<double> dac_V, current_A, pin9_V, pin8_V;  // pins empty when absent
   std::vector<int> branch;                               // +1 up, -1 down; empty when absent
   std::vector<int> line;                                 // file line of each point
@@ -34,8 +35,9 @@ struct AmplifierData {
 // Reads and validates one file. Throws InputError naming file:line:column (bad cell, bad branch
 // word) or the metadata key; at least 3 rows.
 AmplifierData ReadAmplifierData(const std::string& path);
-// Side from the `amplifier` metadata (AMP_A left, AMP_B right); throws InputError naming the key.
-Side AmplifierSide(const AmplifierData& data);
+// The drive from the metadata (drives.hpp's TellDrive); throws InputError naming the key
+// (`drive`, or `amplifier` when neither tells it).
+std::string AmplifierDrive(const AmplifierData& data, const BenchDrives& drives);
 
 struct AmplifierFitOptions {
   FitOptions fit;

@@ -1,6 +1,7 @@
 // Synthetic bench measurements for the calibrations of thesis Appendix B, generated from a truth
 // parameter file (datasets/concic3/truth.yaml): what the shipped datasets/concic3/calibration/
-// folder holds, reproduced bit for bit from the seed (wmrid::Rng, shortest round-trip numbers).
+// folder holds, reproduced bit for bit from the seed (wmrid::Rng, shortest round-trip numbers);
+// or from any robot description's truth, one amplifier and two no-load files per motor.
 //
 // Amplifier (current mode): the reference is ramped 0 -> +max -> -max -> 0 in steps, each point
 // labelled with the direction of the ramp (up: V increasing); the true current is
@@ -21,6 +22,8 @@
 #include <string>
 #include <vector>
 
+#include "wmrid/datasets/atomic_file.hpp"
+#include "wmrid/datasets/robot_description.hpp"
 #include "wmrid/models/params.hpp"
 
 namespace wmrid::calibration {
@@ -56,5 +59,18 @@ struct BenchFile {
 // The six files AMP_A, AMP_B, Set_A_forward, Set_A_reverse, Set_B_forward, Set_B_reverse
 // (left drive -> A, right -> B). Throws std::invalid_argument for a spec that cannot make them.
 std::vector<BenchFile> GenerateBench(const RobotConfig& truth, std::uint64_t seed, const BenchSpec& spec = {});
+
+// Any robot description: per motor <m> of `truth`, in its order, AMP_<m>.csv, Set_<m>_forward.csv
+// and Set_<m>_reverse.csv, each with the metadata `# drive: <m>` (calibrate all --robot maps them
+// by it) and, in its synthetic label, the command that regenerates it (`truth_path` and the seed).
+// The amplifier sweep reaches 10 % past each motor's clamp (at least spec.amp_max_V). Streams are
+// per file as above (motor m: 3m + 1 .. 3m + 3), so the files are regenerated bit for bit.
+std::vector<BenchFile> GenerateBench(const RobotFile& truth, const std::string& truth_path, std::uint64_t seed,
+                                     const BenchSpec& spec = {});
+
+// Writes every file into the existing folder `out_dir` (named --out-dir in messages), each whole,
+// after checking that none would replace one of `inputs`; returns the paths written.
+std::vector<std::string> WriteBench(const std::vector<BenchFile>& files, const std::string& out_dir,
+                                    const std::vector<NamedPath>& inputs);
 
 }  // namespace wmrid::calibration

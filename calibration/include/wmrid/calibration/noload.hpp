@@ -9,8 +9,10 @@
 // fitted through the origin over both directions of a set.
 //
 // Data (DESIGN.md §4): `voltage_V`, `current_A`, `wheel_speed_radps` (signed), optional
-// `wheel_speed_err_radps` (the tachometer's stated error, reported only); metadata `motor_set`
-// (Set_A -> left drive, Set_B -> right), `armature_resistance_ohm`, `gear_ratio`.
+// `wheel_speed_err_radps` (the tachometer's stated error, reported only); metadata `drive` (a motor
+// of the robot description), `motor_set` (for CONCIC III Set_A -> left drive, Set_B -> right:
+// drives.hpp; required unless `drive` is given, then it defaults to the drive's name),
+// `armature_resistance_ohm`, `gear_ratio`.
 #pragma once
 
 #include <optional>
@@ -25,19 +27,23 @@ namespace wmrid::calibration {
 struct NoloadData {
   std::vector<std::string> paths;  // files merged into this set
   std::string motor_set;
+  std::string drive;                   // `# drive:` of the first file, empty when absent
+  int drive_line = 0;                  // its line
   double armature_resistance_ohm = 0, gear_ratio = 0;
   std::vector<double> voltage_V, current_A, wheel_speed_radps, wheel_speed_err_radps;  // err may be empty
   std::vector<int> line;               // file line of each point
   std::vector<std::size_t> file;       // index into paths of each point
 };
 
-// One file. Throws InputError naming file:line:column, or the metadata key (`motor_set`,
+// One file. Throws InputError naming file:line:column, or the metadata key (`motor_set` unless `drive`,
 // `armature_resistance_ohm` unless given, `gear_ratio` unless given). r_a / gear <= 0: from metadata.
 NoloadData ReadNoloadData(const std::string& path, double armature_resistance_ohm = 0, double gear_ratio = 0);
 // Appends `more` (same motor set) to `into`; throws InputError naming the key if R_a or the gear
 // ratio disagree.
 void MergeNoloadData(NoloadData& into, const NoloadData& more);
-Side MotorSetSide(const NoloadData& data);  // Set_A left, Set_B right; throws InputError
+// The drive from the metadata (drives.hpp's TellDrive); throws InputError naming the key (`drive`,
+// or `motor_set` when neither tells it).
+std::string NoloadDrive(const NoloadData& data, const BenchDrives& drives);
 
 struct NoloadFitOptions {
   FitOptions fit;
