@@ -111,9 +111,10 @@ void PrintDerivedConfig(const IdentifyArgs& a) {
 
 // --robot: any described robot from its run logs (identification/robot_identify.hpp).
 void RunRobotIdentify(const IdentifyArgs& a) {
-  if (!a.params.empty() || !a.calibration.empty() || !a.report.empty() || a.method != "equation-error" || !a.current.empty())
-    throw BadArgument("--robot identifies from the description alone: --params, --calibration, --report, --method and --current are for CONCIC III's parameter files");
+  if (!a.params.empty() || !a.report.empty() || a.method != "equation-error" || !a.current.empty())
+    throw BadArgument("--robot identifies from the description (and --calibration): --params, --report, --method and --current are for CONCIC III's parameter files");
   id::RobotIdentifyRequest rq{ReadRobotDescription(a.robot), a.robot, {}, {}, {}};
+  if (!a.calibration.empty()) id::ApplyCalibration(a.calibration, rq.robot);  // the calibrated drives
   const id::RobotIdentifyConfig derived = id::DeriveIdentifyConfig(rq.robot, a.robot);
   rq.options = a.config.empty() ? id::RobotIdentifyOptions{derived, {}, {}, "default config"} : id::ReadRobotIdentifyConfig(a.config, derived);
   const std::vector<std::string> logs = CollectLogs(a);
@@ -173,8 +174,8 @@ void AddIdentifyCommand(CLI::App& app) {
                 "simulate every run under its logged DAC input and report the fit % (--report implies it)");
   sub->add_flag("--json", args->json, "print the JSON summary on stdout (text goes to stderr)");
   sub->add_option("--robot", args->robot,
-                  "robot description (datasets/robots/*.yaml): identify it from its --log run logs (instead of "
-                  "--params/--calibration; --out is the identified description), or --print-config");
+                  "robot description (datasets/robots/*.yaml): identify it from its --log run logs (with its "
+                  "calibrate all --robot file as --calibration; --out is the identified description), or --print-config");
   // Added last: its callback runs after the options above have their values; CLI::Success ends the
   // command before the required options are checked.
   sub->add_flag_callback(

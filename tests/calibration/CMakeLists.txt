@@ -8,3 +8,8 @@ wmrid_test(test_calibration
   DEPS wmrid::calibration wmrid::datasets)
 wmrid_test(test_calibrate_cli SOURCES test_calibrate_cli.cpp DEPS wmrid::datasets)
 add_dependencies(test_calibrate_cli wmrid)
+# Any described robot's bench calibration, its overlay on the description and its use by the
+# identification (tests/identification's synthetic robot runs).
+wmrid_test(test_calibrate_robot SOURCES test_calibrate_robot.cpp
+  DEPS wmrid::calibration wmrid::identification wmrid::control wmrid::datasets)
+target_include_directories(test_calibrate_robot PRIVATE ${PROJECT_SOURCE_DIR}/tests/identification)

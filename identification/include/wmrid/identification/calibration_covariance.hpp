@@ -16,13 +16,18 @@
 //
 // An entry the config estimates (a drive constant in its `parameters`) is not held, so it has no
 // sensitivity: it is skipped. Entries are element names: "drive.left.torque_constant_Nm_per_A",
-// "drive.right.noload_current_A.reverse[2]", "drive.left.amplifier.offset_A".
+// "drive.right.noload_current_A.reverse[2]", "drive.left.amplifier.offset_A" (a description's
+// calibration, `wmrid calibrate all --robot`, names them "drives.<motor>. ...").
+//
+// Any described robot (identify --robot --calibration): ApplyCalibration puts the calibrated
+// drives on the description before the fit.
 #pragma once
 
 #include <Eigen/Core>
 #include <string>
 #include <vector>
 
+#include "wmrid/datasets/robot_description.hpp"
 #include "wmrid/models/params.hpp"
 
 namespace wmrid::id {
@@ -39,10 +44,22 @@ struct CalibrationCovariance {
 // an unknown or repeated element name, a matrix of the wrong size, not symmetric, with a negative
 // or non-finite variance.
 CalibrationCovariance ReadCalibrationCovariance(const std::string& path);
+// The same with the element names of a description's motors ("drives.<motor>. ...", CalibrationEntry below).
+CalibrationCovariance ReadCalibrationCovariance(const std::string& path, const robot::RobotDescription<double>& robot);
 
 // The field of `p` an element name refers to (nullptr for a name that is no drive constant of
 // the calibration: amplifier.gain_A_per_V, amplifier.offset_A, torque_constant_Nm_per_A,
-// noload_current_A.forward[i] / .reverse[i] of drive.left / drive.right).
+// noload_current_A.forward[i] / .reverse[i] of drive.left / drive.right, or drives.left / drives.right).
 double* CalibrationEntry(RobotParams<double>& p, const std::string& name);
+// The same for a description's motors: "drives.<motor>.amplifier.offset_A", ...
+double* CalibrationEntry(robot::RobotDescription<double>& d, const std::string& name);
+
+// A calibration file (calibration_output.hpp: `robot`, `description`, `drives.<motor>.*` in the
+// description schema, `std`, `covariance`) over `robot`: the values it gives replace the
+// description's, everything else stays. Throws InputError naming the file and the dotted key for
+// a file of another robot (`robot`), a motor the description lacks (`drives.<motor>`), a key that is
+// no drive parameter, a value outside its domain (models/params.hpp's), a negative std, or a key
+// other than those five at the top.
+void ApplyCalibration(const std::string& path, RobotFile& robot);
 
 }  // namespace wmrid::id
