@@ -1,6 +1,7 @@
 // `wmrid calibrate` end to end (WMRID_BIN): the shipped folder, the calibration file applied as an
 // overlay, --json, the generator, and every bad input of the bench formats (exit 2, a message naming the
-// place, no output left behind).
+// place, no output left behind); any described robot's bench data (--robot), and the calibration
+// it gives used by `identify --robot --calibration`.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -11,8 +12,12 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
+#include "robot_runs.hpp"
 #include "wmrid/datasets/params_io.hpp"
+#include "wmrid/datasets/robot_description.hpp"
+#include "wmrid/datasets/robot_log.hpp"
 
 namespace {
 
@@ -252,6 +257,109 @@ TEST_F(CalibrateCli, AllListsUnusedFilesAndRefusesAMissingCurve) {
             std::string::npos)
       << r.err;
   EXPECT_FALSE(fs::exists(Path("cal2.yaml")));
+}
+
+}  // namespace
+
+namespace {
+
+// `calibrate generate --robot` and `calibrate all --robot --folder` on the omni's eight motors: the
+// files regenerated bit for bit, mapped by their metadata, the calibration a partial description
+// with std and covariance; an extra file listed with why, an unknown motor exit 2 naming the file,
+// its line and the key, nothing written.
+TEST_F(CalibrateCli, AnyRobotGenerateAndCalibrateAll) {
+  const std::string truth = "tests/data/robots/omni_truth.yaml";
+  for (const char* d : {"bench", "again"}) {
+    fs::create_directories(Path(d));
+    const CliRun g = Wmrid("calibrate generate --robot " + truth + " --seed 5 --out-dir " + Path(d));
+    ASSERT_EQ(g.status, 0) << g.err;
+  }
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(Path("bench"))) {
+    ++files;
+    EXPECT_EQ(Slurp(e.path().string()), Slurp((fs::path(Path("again")) / e.path().filename()).string())) << e.path();
+  }
+  EXPECT_EQ(files, 24u);
+  std::ofstream(Path("bench/notes.txt")) << "bench notes\n";
+  const std::string out = Path("cal.yaml");
+  CliRun r = Wmrid("calibrate all --robot datasets/robots/omni.yaml --folder " + Path("bench") + " --out " + out + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("\"drives.right_rear_steer.torque_constant_Nm_per_A\""), std::string::npos);
+  EXPECT_NE(r.out.find("\"drives.left_front_drive.amplifier.gain_A_per_V\""), std::string::npos);
+  EXPECT_NE(r.err.find("calibrate all: not used:\n  " + Path("bench/notes.txt") + ": not a .csv file"), std::string::npos)
+      << r.err;
+  const std::string text = Slurp(out);
+  EXPECT_EQ(text.rfind("%YAML:1.0\n---\nrobot: \"omni\"\n", 0), 0u) << text.substr(0, 80);
+  EXPECT_NE(text.find("\nstd:\n  drives:\n    left_front_drive:\n"), std::string::npos);
+  EXPECT_NE(text.find("  - names: [\"drives.right_rear_steer.amplifier.offset_A\", "
+                      "\"drives.right_rear_steer.amplifier.gain_A_per_V\"]"),
+            std::string::npos);
+
+  // A motor the description does not have.
+  std::string set = Slurp(Path("bench/Set_right_front_steer_forward.csv"));
+  set.replace(set.find("# drive: right_front_steer"), 26, "# drive: right_middle_steer");
+  std::ofstream(Path("bench/Set_right_front_steer_forward.csv")) << set;
+  r = Wmrid("calibrate all --robot datasets/robots/omni.yaml --folder " + Path("bench") + " --out " + Path("cal2.yaml"));
+  ExpectBadInput(r, Path("bench/Set_right_front_steer_forward.csv") + ":1: key 'drive': 'right_middle_steer' is no motor of robot 'omni'",
+                 Path("cal2.yaml"));
+}
+
+TEST_F(CalibrateCli, DriveOptionNamesADriveOfTheRobot) {
+  const std::string amp = "datasets/concic3/calibration/AMP_A.csv";
+  CliRun r = Wmrid("calibrate amp --data " + amp + " --drive middle --out " + Path("o.yaml"));
+  ExpectBadInput(r, "drive 'middle' is no drive of robot 'concic3' (left, right)", Path("o.yaml"));
+  r = Wmrid("calibrate amp --robot datasets/robots/omni.yaml --data " + amp + " --drive left_rear_steer --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("\"drives.left_rear_steer.amplifier.gain_A_per_V\""), std::string::npos);
+  // Without --drive, CONCIC III's AMP_A names no motor of the omni.
+  r = Wmrid("calibrate amp --robot datasets/robots/omni.yaml --data " + amp + " --out " + Path("o.yaml"));
+  ExpectBadInput(r, amp + ": key 'drive': no '# drive:' metadata", Path("o.yaml"));
+}
+
+}  // namespace
+
+namespace {
+
+// The omni described with torque constants 10 % high, identified from two synthetic runs of its
+// truth (robot_runs.hpp) without and with the calibration of its generated bench data: the
+// effective mass is off by about 10 % without, within 1 % with. A calibration of another robot,
+// or naming a motor the robot lacks, is exit 2 naming the key.
+TEST_F(CalibrateCli, IdentifyRobotWithItsCalibration) {
+  const std::string truth_path = "tests/data/robots/omni_truth.yaml";
+  const wmrid::RobotFile truth = wmrid::ReadRobotDescription(truth_path);
+  wmrid::RobotFile wrong = wmrid::ReadRobotDescription("datasets/robots/omni.yaml");
+  for (auto& d : wrong.model.drives) d.torque_constant_Nm_per_A *= 1.1;
+  const std::string robot = Path("omni_wrong_kt.yaml");
+  wmrid::WriteRobotDescription(robot, wrong);
+  std::string logs;
+  for (std::uint64_t seed : {1u, 2u}) {
+    const std::string log = Path("omni_seed" + std::to_string(seed) + ".csv");
+    wmrid::WriteRobotLog(log, wmrid::test::SyntheticRun(truth, truth_path, seed));
+    logs += " --log " + log;
+  }
+  fs::create_directories(Path("bench"));
+  ASSERT_EQ(Wmrid("calibrate generate --robot " + truth_path + " --seed 5 --out-dir " + Path("bench")).status, 0);
+  const std::string cal = Path("cal.yaml");
+  CliRun r = Wmrid("calibrate all --robot " + robot + " --folder " + Path("bench") + " --out " + cal);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto mass = [&](const std::string& extra) {
+    const CliRun id = Wmrid("identify --robot " + robot + logs + extra + " --out " + Path("identified.yaml") + " --json");
+    EXPECT_EQ(id.status, 0) << id.err;
+    return nlohmann::json::parse(id.out)["parameters"]["body.mass_kg"]["value"].get<double>();
+  };
+  const double truth_mass = truth.model.body.mass_kg;  // massless units: the effective mass is the body's
+  const double without = mass(""), with = mass(" --calibration " + cal);
+  std::printf("identify --robot omni (K_t x 1.1) body.mass_kg: %.4f without, %.4f with --calibration (truth %.4f)\n",
+              without, with, truth_mass);
+  EXPECT_GT(std::abs(without / truth_mass - 1), 0.05);
+  EXPECT_LT(std::abs(with / truth_mass - 1), 0.01);
+
+  std::ofstream(Path("other.yaml")) << "robot: tricycle\ndrives:\n  front_drive:\n    torque_constant_Nm_per_A: 0.1\n";
+  r = Wmrid("identify --robot " + robot + logs + " --calibration " + Path("other.yaml") + " --out " + Path("o.yaml"));
+  ExpectBadInput(r, Path("other.yaml") + ": key 'robot': is 'tricycle' but the description is of 'omni'", Path("o.yaml"));
+  std::ofstream(Path("other.yaml")) << "robot: omni\ndrives:\n  front_drive:\n    torque_constant_Nm_per_A: 0.1\n";
+  r = Wmrid("identify --robot " + robot + logs + " --calibration " + Path("other.yaml") + " --out " + Path("o.yaml"));
+  ExpectBadInput(r, "key 'drives.front_drive': no motor of robot 'omni'", Path("o.yaml"));
 }
 
 }  // namespace
