@@ -113,8 +113,8 @@ void PrintDerivedConfig(const IdentifyArgs& a) {
 void RunRobotIdentify(const IdentifyArgs& a) {
   if (!a.params.empty() || !a.report.empty() || a.method != "equation-error" || !a.current.empty())
     throw BadArgument("--robot identifies from the description (and --calibration): --params, --report, --method and --current are for CONCIC III's parameter files");
-  id::RobotIdentifyRequest rq{ReadRobotDescription(a.robot), a.robot, {}, {}, {}};
-  if (!a.calibration.empty()) id::ApplyCalibration(a.calibration, rq.robot);  // the calibrated drives
+  id::RobotIdentifyRequest rq{ReadRobotDescription(a.robot), a.robot, {}, {}, {}, {}};
+  if (!a.calibration.empty()) rq.calibration = id::ApplyCalibration(a.calibration, rq.robot);  // the calibrated drives
   const id::RobotIdentifyConfig derived = id::DeriveIdentifyConfig(rq.robot, a.robot);
   rq.options = a.config.empty() ? id::RobotIdentifyOptions{derived, {}, {}, "default config"} : id::ReadRobotIdentifyConfig(a.config, derived);
   const std::vector<std::string> logs = CollectLogs(a);

@@ -147,7 +147,7 @@ void ApplyDrive(const StructuredReader& rd, const cv::FileNode& n, const std::st
 double* CalibrationEntry(RobotParams<double>& p, const std::string& name) {
   for (const char* side : {"left", "right"}) {
     DriveParams<double>& d = std::string(side) == "left" ? p.left : p.right;
-    for (const std::string prefix : {std::string("drive.") + side + ".", std::string("drives.") + side + "."})
+    for (const std::string& prefix : {std::string("drive.") + side + ".", std::string("drives.") + side + "."})
       if (name.rfind(prefix, 0) == 0) return DriveEntry(d, name.substr(prefix.size()));
   }
   return nullptr;
@@ -171,7 +171,7 @@ CalibrationCovariance ReadCalibrationCovariance(const std::string& path, const r
   return ReadBlocks(path, [&](const std::string& n) { return CalibrationEntry(probe, n) != nullptr; });
 }
 
-void ApplyCalibration(const std::string& path, RobotFile& robot) {
+CalibrationCovariance ApplyCalibration(const std::string& path, RobotFile& robot) {
   const StructuredReader rd{path};
   cv::FileStorage fs;
   OpenStructuredFile(path, IsJsonPath(path), &fs);
@@ -206,7 +206,9 @@ void ApplyCalibration(const std::string& path, RobotFile& robot) {
       ApplyDrive(rd, m, "std.drives." + m.name(), nullptr);
     }
   }
+  CalibrationCovariance covariance = ReadCalibrationCovariance(path, out.model);
   robot = std::move(out);
+  return covariance;
 }
 
 }  // namespace wmrid::id

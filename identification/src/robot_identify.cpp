@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "wmrid/datasets/error.hpp"
+#include "wmrid/identification/calibration_covariance.hpp"
 #include "wmrid/models/robot/simulate.hpp"
 
 namespace wmrid::id {
@@ -90,6 +91,34 @@ robot::Vec4<double> FirstSpeeds(const RobotFile& f, const NamedRobotRun& run, co
   one.min_contact_speed_mps = 0;
   const ConditionedRobotRuns c = ConditionRobotRuns(f, {run}, one);
   return c.problem.intervals.front().u;
+}
+
+// S Sigma_c S' over the base parameters (see the header).
+Eigen::MatrixXd CalibrationPart(const RobotIdentifyRequest& rq, const BaseParameterResult& base, const RobotRowResult& fit,
+                                const RobotRowProblem& problem, const RobotRowOptions& ro) {
+  const CalibrationCovariance& c = rq.calibration;
+  const auto nb = static_cast<Eigen::Index>(base.base.size());
+  BaseParameterResult start = base;
+  for (std::size_t i = 0; i < base.base.size(); ++i) start.base[i].value = fit.value[i];
+  RobotRowOptions one = ro;
+  one.max_iterations = 1;
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(nb, static_cast<Eigen::Index>(c.names.size()));
+  for (std::size_t k = 0; k < c.names.size(); ++k) {
+    const double sigma = std::sqrt(c.covariance(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k)));
+    if (!(sigma > 0) || c.names[k].find(".amplifier.") != std::string::npos) continue;
+    std::vector<double> moved[2];
+    for (int side = 0; side < 2; ++side) {
+      robot::RobotDescription<double> d = rq.robot.model;
+      double* entry = CalibrationEntry(d, c.names[k]);
+      if (!entry) throw std::invalid_argument("calibration entry '" + c.names[k] + "' is no drive constant of the description");
+      *entry += side == 0 ? sigma : -sigma;
+      moved[side] = EstimateRobotRows(start, d, problem, one).value;
+    }
+    for (Eigen::Index i = 0; i < nb; ++i)
+      if (!fit.held[static_cast<std::size_t>(i)])
+        S(i, static_cast<Eigen::Index>(k)) = (moved[0][static_cast<std::size_t>(i)] - moved[1][static_cast<std::size_t>(i)]) / (2 * sigma);
+  }
+  return S * c.covariance * S.transpose();
 }
 
 }  // namespace
@@ -270,11 +299,21 @@ RobotIdentifyResult IdentifyRobot(const RobotIdentifyRequest& rq) {
     est.nominal = base.base[i].value;
     est.value = beta[i];
     est.discretisation_bias = bias[i];
-    est.std = fit.std[i];
+    est.std = est.std_fit = fit.std[i];
     est.estimated = !fit.held[i];
     out.estimates.push_back(est);
   }
   out.covariance = fit.covariance;
+  if (!rq.calibration.empty()) {
+    const Eigen::MatrixXd cal = CalibrationPart(rq, base, fit, cr.problem, ro);
+    out.covariance += cal;
+    for (std::size_t j = 0; j < out.estimates.size(); ++j) {
+      RobotEstimate& e = out.estimates[j];
+      const Eigen::Index i = o.config.estimated[j].base;
+      e.std_calibration = std::sqrt(std::max(cal(i, i), 0.0));
+      e.std = std::sqrt(e.std_fit * e.std_fit + e.std_calibration * e.std_calibration);
+    }
+  }
   std::vector<std::string> undetermined;
   for (const RobotEstimate& e : out.estimates) {
     if (!e.estimated) continue;
@@ -360,7 +399,8 @@ nlohmann::ordered_json ToJson(const RobotIdentifyResult& r) {
   j["config"] = r.config_source;
   nlohmann::ordered_json p = nlohmann::ordered_json::object();
   for (const RobotEstimate& e : r.estimates) {
-    p[e.name] = {{"value", e.value}, {"std", e.std}, {"nominal", e.nominal}, {"combines", e.combines}, {"estimated", e.estimated},
+    p[e.name] = {{"value", e.value}, {"std", e.std}, {"std_fit", e.std_fit}, {"std_calibration", e.std_calibration},
+                 {"nominal", e.nominal}, {"combines", e.combines}, {"estimated", e.estimated},
                  {"discretisation_correction", -e.discretisation_bias}};
   }
   j["parameters"] = p;
@@ -422,6 +462,8 @@ std::string TextReport(const RobotIdentifyResult& r) {
   for (const RobotEstimate& e : r.estimates) {
     os << "  " << e.name << " = " << Fmt(e.value, "%.6g");
     if (e.estimated) os << " +- " << Fmt(e.std, "%.3g");
+    if (e.estimated && e.std_calibration > 0)
+      os << " (fit " << Fmt(e.std_fit, "%.3g") << ", calibration " << Fmt(e.std_calibration, "%.3g") << ")";
     else os << " (held)";
     os << "   (description " << Fmt(e.nominal, "%.6g") << "; " << e.combines << ")\n";
   }

@@ -342,10 +342,13 @@ TEST_F(CalibrateCli, IdentifyRobotWithItsCalibration) {
   const std::string cal = Path("cal.yaml");
   CliRun r = Wmrid("calibrate all --robot " + robot + " --folder " + Path("bench") + " --out " + cal);
   ASSERT_EQ(r.status, 0) << r.err;
+  double std_calibration = -1;
   const auto mass = [&](const std::string& extra) {
     const CliRun id = Wmrid("identify --robot " + robot + logs + extra + " --out " + Path("identified.yaml") + " --json");
     EXPECT_EQ(id.status, 0) << id.err;
-    return nlohmann::json::parse(id.out)["parameters"]["body.mass_kg"]["value"].get<double>();
+    const auto j = nlohmann::json::parse(id.out);
+    std_calibration = j["parameters"]["body.mass_kg"]["std_calibration"].get<double>();
+    return j["parameters"]["body.mass_kg"]["value"].get<double>();
   };
   const double truth_mass = truth.model.body.mass_kg;  // massless units: the effective mass is the body's
   const double without = mass(""), with = mass(" --calibration " + cal);
@@ -353,6 +356,7 @@ TEST_F(CalibrateCli, IdentifyRobotWithItsCalibration) {
               without, with, truth_mass);
   EXPECT_GT(std::abs(without / truth_mass - 1), 0.05);
   EXPECT_LT(std::abs(with / truth_mass - 1), 0.01);
+  EXPECT_GT(std_calibration, 0) << "the calibration's covariance is in sigma";
 
   std::ofstream(Path("other.yaml")) << "robot: tricycle\ndrives:\n  front_drive:\n    torque_constant_Nm_per_A: 0.1\n";
   r = Wmrid("identify --robot " + robot + logs + " --calibration " + Path("other.yaml") + " --out " + Path("o.yaml"));

@@ -303,13 +303,24 @@ TEST(CalibrateRobot, IdentificationUsesTheCalibratedDrives) {
       cal::Calibrate(cal::ReadBenchFolder(BenchFolder(c.truth, "identify").string(), cal::DescriptionDrives(c.truth)));
   const std::string path = (Scratch("identify_out") / "cal.yaml").string();
   cal::WriteCalibration(path, bench);
-  id::ApplyCalibration(path, rq.robot);
+  rq.calibration = id::ApplyCalibration(path, rq.robot);
+  ASSERT_EQ(rq.calibration.names.size(), 8u * 9u);
   const id::RobotIdentifyResult r = id::IdentifyRobot(rq);
   const id::RobotEstimate& e = r.estimates[0];
-  std::printf("omni body.mass_kg: truth %.4f, with K_t x 1.1 %.4f (%+.2f %%), calibrated %.4f +- %.4f (%+.3f %%)\n", mass,
-              wrong.estimates[0].value, 100 * bias, e.value, e.std, 100 * (e.value / mass - 1));
+  std::printf("omni body.mass_kg: truth %.4f, with K_t x 1.1 %.4f (%+.2f %%), calibrated %.4f +- %.4f (fit %.4f, "
+              "calibration %.4f; %+.3f %%), %.2f s\n",
+              mass, wrong.estimates[0].value, 100 * bias, e.value, e.std, e.std_fit, e.std_calibration,
+              100 * (e.value / mass - 1), r.time_s);
   EXPECT_LT(std::abs(e.value / mass - 1), 0.01);
   EXPECT_LT(std::abs(e.value - mass), 3 * e.std);
+  // The calibration's covariance is in sigma: the torque constants are known to about 0.1 %, and
+  // they scale the mass one for one.
+  for (const id::RobotEstimate& x : r.estimates) {
+    EXPECT_GT(x.std_calibration, 0) << x.name;
+    EXPECT_NEAR(x.std * x.std, x.std_fit * x.std_fit + x.std_calibration * x.std_calibration, 1e-12 * x.std * x.std);
+  }
+  EXPECT_GT(e.std_calibration, 1e-4 * mass);
+  EXPECT_LT(e.std_calibration, 3e-3 * mass);
 }
 
 }  // namespace

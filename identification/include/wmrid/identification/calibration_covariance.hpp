@@ -59,7 +59,8 @@ double* CalibrationEntry(robot::RobotDescription<double>& d, const std::string& 
 // description's, everything else stays. Throws InputError naming the file and the dotted key for
 // a file of another robot (`robot`), a motor the description lacks (`drives.<motor>`), a key that is
 // no drive parameter, a value outside its domain (models/params.hpp's), a negative std, or a key
-// other than those five at the top.
-void ApplyCalibration(const std::string& path, RobotFile& robot);
+// other than those five at the top. Returns the file's covariance section
+// (ReadCalibrationCovariance with the description's element names), for IdentifyRobot's sigma.
+CalibrationCovariance ApplyCalibration(const std::string& path, RobotFile& robot);
 
 }  // namespace wmrid::id

@@ -31,7 +31,15 @@
 // beta_c = beta - (beta_sim - beta). The sigma is the fit's (beta_sim follows beta one to one).
 //
 // Currents: the logged current_<motor>_A columns (the amplifier's output), with the motors' K_t and
-// no-load curves held at the description (the calibration's: `wmrid calibrate all`).
+// no-load curves held at the description (the calibration's: `wmrid calibrate all --robot`, put on
+// the description by id::ApplyCalibration).
+//
+// The calibration's covariance Sigma_c (calibration_covariance.hpp) is propagated as CONCIC III's
+// pipeline does: Cov = Cov_fit + S Sigma_c S', S = d beta / d c by central differences at
+// c +- sigma_c of each entry, each a single solver iteration of the estimator from the estimate
+// (noise model re-estimated, a second-order effect) under the description with that entry moved.
+// The amplifier lines are not used (the currents are the logged read-back), so their entries have
+// no sensitivity and are skipped; the discretisation correction's sensitivity to c is neglected.
 //
 // Verdict (NoResult, exit 3 at the command line): the solver's result not usable; the information
 // of the free parameters singular; an estimate's relative sigma above max_relative_std (not
@@ -100,6 +108,8 @@ struct RobotIdentifyRequest {
   RobotIdentifyOptions options;
   std::vector<NamedRobotRun> runs;      // fitted jointly
   std::vector<NamedRobotRun> hold_out;  // validation only
+  // The covariance of the calibration put on `robot` (id::ApplyCalibration's), empty: none.
+  CalibrationCovariance calibration;
 };
 
 // The rows of the fitted runs (ConditionRobotRuns) and how many each run gave.
@@ -119,6 +129,7 @@ struct RobotEstimate {
   std::string combines;      // the physical parameters it stands for
   double nominal = 0;        // the description's value
   double value = 0, std = 0;
+  double std_fit = 0, std_calibration = 0;  // std's parts: std^2 = std_fit^2 + std_calibration^2
   double discretisation_bias = 0;  // subtracted from the fit's value (see the header)
   bool estimated = true;     // false: held (massless wheels' combination, or status: fixed)
 };
