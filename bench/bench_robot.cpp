@@ -109,6 +109,7 @@ void BM_Simulate30s(benchmark::State& state, const std::string& name) {
       benchmark::DoNotOptimize(info);
     }
     benchmark::DoNotOptimize(sim.state());
+    state.counters["rhs_per_period"] = static_cast<double>(sim.derivative_evaluations()) / 300.0;
   }
 }
 BENCHMARK_CAPTURE(BM_Simulate30s, concic3, std::string("concic3"))->Unit(benchmark::kMillisecond);
@@ -117,6 +118,33 @@ BENCHMARK_CAPTURE(BM_Simulate30s, differential_drive, std::string("differential_
 BENCHMARK_CAPTURE(BM_Simulate30s, tricycle, std::string("tricycle"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Simulate30s, omni, std::string("omni"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Simulate30s, skid_steer_4w, std::string("skid_steer_4w"))->Unit(benchmark::kMillisecond);
+
+// One right-hand side of the simulator (RobotSimulator::Derivative) at a moving state.
+void BM_SimDerivative(benchmark::State& state, const std::string& name) {
+  const auto& f = File(name);
+  const auto& m = Model(name);
+  wmrid::robot::RobotSimulator sim(m, f.sensors, f.control);
+  wmrid::robot::SimState s;
+  s.u[0] = 0.5;
+  s.u[1] = 0.2;
+  if (m.n > 2) s.u[2] = 0.1;
+  s.swing_rad = 0.1;
+  for (int c = 0; c < m.n_units; ++c) s.steer_rad[c] = 0.1 * (c + 1);
+  const std::vector<double> y = sim.Pack(s);
+  std::vector<double> dy(y.size());
+  wmrid::robot::MotorInput<double> in;
+  for (int mo = 0; mo < m.n_motors; ++mo) in.current_A[mo] = 3.0 + 0.5 * mo;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(y.data());
+    sim.Derivative(y, in, dy);
+    benchmark::DoNotOptimize(dy.data());
+  }
+}
+BENCHMARK_CAPTURE(BM_SimDerivative, concic3, std::string("concic3"));
+BENCHMARK_CAPTURE(BM_SimDerivative, differential_drive, std::string("differential_drive"));
+BENCHMARK_CAPTURE(BM_SimDerivative, tricycle, std::string("tricycle"));
+BENCHMARK_CAPTURE(BM_SimDerivative, omni, std::string("omni"));
+BENCHMARK_CAPTURE(BM_SimDerivative, skid_steer_4w, std::string("skid_steer_4w"));
 
 }  // namespace
 

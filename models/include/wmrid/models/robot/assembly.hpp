@@ -114,7 +114,23 @@ struct Loads {
   std::array<UnitLoad<T>, kMaxUnits> unit{};
 };
 
-// The assembled robot: the description and the structure of Step 1.
+// What of M and of the constraint-force balance depends on neither q nor u: the contributions of
+// the body D and of every fixed-heading unit's rotating part (constant partial velocities and
+// inertias), summed by Assemble with AddBody at rest; and each such body's mass, position and spin
+// inertia for the speed-dependent terms that Evaluate adds.
+template <typename T>
+struct FixedBodies {
+  Mat4<T> M = Mat4<T>::Zero();
+  Vec4<T> G = Vec4<T>::Zero();
+  Mat34<T> dF = Mat34<T>::Zero(), dH = Mat34<T>::Zero();
+  T weight = T(0), weight_x = T(0), weight_y = T(0);
+  int count = 0;
+  std::array<int, kMaxUnits + 1> unit{};  // the unit, -1 for the body
+  std::array<T, kMaxUnits + 1> mass_kg{}, x_m{}, y_m{}, z_m{}, spin_inertia_kgm2{};
+};
+
+// The assembled robot: the description and the structure of Step 1. A model is not edited after
+// Assemble (it holds values computed from desc); to change a parameter, assemble again.
 template <typename T>
 struct RobotModel {
   RobotDescription<T> desc;
@@ -131,6 +147,7 @@ struct RobotModel {
   Eigen::Matrix<double, kMaxUnits, kMaxUnits> null_rows = Eigen::Matrix<double, kMaxUnits, kMaxUnits>::Zero();
   std::vector<std::string> speed_names;      // "u1_forward_mps", "u2_lateral_mps", "u6_yaw_radps", "u7_swing_radps"
   std::array<T, kMaxUnits> heading_cos{}, heading_sin{};  // fixed-heading units' cos, sin of heading_rad
+  FixedBodies<T> fixed;                      // the constant parts of Evaluate
 };
 
 // The first problem of a description, or false when it can be assembled: fewer than three units,
@@ -165,6 +182,45 @@ T NoLoad(const DriveParams<T>& d, const T& w, double eps) {
   return wf * (f[0] + f[1] * w + f[2] * w * w) + (T(1) - wf) * (b[0] + b[1] * w + b[2] * w * w);
 }
 
+// A X = B for a small fixed N by Gaussian elimination with partial pivoting (pivots chosen on the
+// values, so a Jet takes the double's path): Eigen's PartialPivLU in a few loops, without its
+// dynamic-size kernels.
+template <typename T, int N, int K>
+Eigen::Matrix<T, N, K> SolveSmall(Eigen::Matrix<T, N, N> A, Eigen::Matrix<T, N, K> B) {
+  for (int k = 0; k < N; ++k) {
+    int p = k;
+    double best = std::abs(Value(A(k, k)));
+    for (int i = k + 1; i < N; ++i) {
+      const double v = std::abs(Value(A(i, k)));
+      if (v > best) best = v, p = i;
+    }
+    if (p != k) {
+      A.row(k).swap(A.row(p));
+      B.row(k).swap(B.row(p));
+    }
+    const T inv = T(1) / A(k, k);
+    A(k, k) = inv;
+    for (int i = k + 1; i < N; ++i) {
+      const T f = A(i, k) * inv;
+      for (int j = k + 1; j < N; ++j) A(i, j) -= f * A(k, j);
+      for (int j = 0; j < K; ++j) B(i, j) -= f * B(k, j);
+    }
+  }
+  for (int k = N - 1; k >= 0; --k) {
+    for (int i = k + 1; i < N; ++i)
+      for (int j = 0; j < K; ++j) B(k, j) -= A(k, i) * B(i, j);
+    for (int j = 0; j < K; ++j) B(k, j) *= A(k, k);  // the pivot's reciprocal
+  }
+  return B;
+}
+
+// A fixed-heading unit with a rotating part of its own (mass or inertia).
+template <typename T>
+bool HasRotatingPart(const WheelUnit<T>& w) {
+  return HasFixedHeading(w.type) &&
+         (Value(w.mass_kg) > 0 || Value(w.spin_inertia_kgm2) > 0 || Value(w.yaw_inertia_kgm2) > 0);
+}
+
 // Everything one evaluation at (q, U) needs, in the full speeds.
 template <typename T>
 struct Eval {
@@ -190,18 +246,22 @@ struct Eval {
 
 // Adds one rigid body: mass m at p (from G), partial velocities V and angular velocities W in U,
 // speed-dependent accelerations a0, alpha0, angular velocity w, central inertia I (vehicle frame).
+// Without `speed_terms` (a body at rest) D, F0 and H0 are left alone.
 template <typename T>
 void AddBody(Eval<T>& e, const T& m, const Vec3<T>& p, const Mat34<T>& V, const Mat34<T>& W,
-             const Vec3<T>& a0, const Mat3<T>& I, const Vec3<T>& alpha0, const Vec3<T>& w, const T& g) {
-  const Vec3<T> Iw = I * w;
-  const Vec3<T> dH0 = I * alpha0 + Cross(w, Iw);
+             const Vec3<T>& a0, const Mat3<T>& I, const Vec3<T>& alpha0, const Vec3<T>& w, const T& g,
+             bool speed_terms) {
   const Mat34<T> IW = I * W;
   e.M.noalias() += m * V.transpose() * V + W.transpose() * IW;
-  e.D.noalias() -= m * V.transpose() * a0 + W.transpose() * dH0;
+  if (speed_terms) {
+    const Vec3<T> Iw = I * w;
+    const Vec3<T> dH0 = I * alpha0 + Cross(w, Iw);
+    e.D.noalias() -= m * V.transpose() * a0 + W.transpose() * dH0;
+    const Vec3<T> ma0 = m * a0;
+    e.F0 += ma0;
+    e.H0 += Cross(p, ma0) + dH0;
+  }
   e.G.noalias() -= (m * g) * V.row(2).transpose();
-  const Vec3<T> ma0 = m * a0;
-  e.F0 += ma0;
-  e.H0 += Cross(p, ma0) + dH0;
   e.dF += m * V;
   for (int j = 0; j < 4; ++j) {
     const Vec3<T> mv = m * V.col(j);
@@ -219,35 +279,22 @@ void Evaluate(const RobotModel<T>& model, const Configuration<T>& q, const Vec4<
   using std::sqrt;
   const RobotDescription<T>& d = model.desc;
   const T& g = d.gravity_mps2;
-  const T& h = d.body.centre_height_m;
   e.U = model.C * u;
   const T& u1 = e.U[0];
   const T& u2 = e.U[1];
   const T& u6 = e.U[2];
   const T& u7 = e.U[3];
 
-  // Velocity of a point fixed in the body at (x, y): (u1 - y u6, u2 + x u6); its partials.
-  auto point_partials = [](const T& x, const T& y, Mat34<T>* V) {
-    V->setZero();
-    (*V)(0, 0) = T(1);
-    (*V)(0, 2) = -y;
-    (*V)(1, 1) = T(1);
-    (*V)(1, 2) = x;
-  };
-  Mat34<T> Wbody = Mat34<T>::Zero();
-  Wbody(2, 2) = T(1);
-
-  // Body D (Table 3.8): a = (u_dot1 - u_dot6 y - u6 v_y, u_dot2 + u_dot6 x + u6 v_x, 0).
-  {
-    const auto& c = d.body.com_m;
-    Mat34<T> V;
-    point_partials(c[0], c[1], &V);
-    const T vx = u1 - c[1] * u6, vy = u2 + c[0] * u6;
-    Mat3<T> I = Mat3<T>::Zero();
-    I(2, 2) = d.body.yaw_inertia_kgm2;
-    AddBody(e, d.body.mass_kg, Vec3<T>(c[0], c[1], c[2]), V, Wbody, Vec3<T>(-u6 * vy, u6 * vx, T(0)), I,
-            Vec3<T>(Vec3<T>::Zero()), Vec3<T>(T(0), T(0), u6), g);
-  }
+  // The body D (Table 3.8) and the fixed-heading units' rotating parts: the parts of AddBody that
+  // do not depend on the speeds come from Assemble (FixedBodies); their speed terms follow the units.
+  const FixedBodies<T>& fb = model.fixed;
+  e.M = fb.M;
+  e.G = fb.G;
+  e.dF = fb.dF;
+  e.dH = fb.dH;
+  e.weight = fb.weight;
+  e.weight_x = fb.weight_x;
+  e.weight_y = fb.weight_y;
 
   // Suspended load (§3.4.7, Table 3.9, Eqs. 3.70-3.73): E at (i, z s, k - z c), w = (u7, 0, u6).
   if (d.load.present) {
@@ -275,7 +322,7 @@ void Evaluate(const RobotModel<T>& model, const Configuration<T>& q, const Vec4<
     I(2, 2) = IE[1] * s * s + IE[2] * c * c;
     I(1, 2) = I(2, 1) = (IE[1] - IE[2]) * s * c;
     AddBody(e, mE, Vec3<T>(i, z * s, k - z * c), V, W, a0, I, Vec3<T>(T(0), u6 * u7, T(0)),
-            Vec3<T>(u7, T(0), u6), g);
+            Vec3<T>(u7, T(0), u6), g, true);
     e.G[3] -= d.load.pivot_damping_Nms * u7;
   }
 
@@ -283,10 +330,9 @@ void Evaluate(const RobotModel<T>& model, const Configuration<T>& q, const Vec4<
   for (int n = 0; n < model.n_units; ++n) {
     const WheelUnit<T>& w = d.units[n];
     const T& r = w.radius_m;
-    Mat34<T> V;
-    point_partials(w.x_m, w.y_m, &V);
-    const T vx = u1 - w.y_m * u6, vy = u2 + w.x_m * u6;  // mount point velocity
-    const Vec4<T> Vx = V.row(0).transpose(), Vy = V.row(1).transpose();
+    // Velocity of the mount point (u1 - y u6, u2 + x u6) and its partials in U.
+    const T vx = u1 - w.y_m * u6, vy = u2 + w.x_m * u6;
+    const Vec4<T> Vx(T(1), T(0), -w.y_m, T(0)), Vy(T(0), T(1), w.x_m, T(0));
     T hx, hy;
     e.own_weight[n] = T(0);
     e.steer_rate[n] = T(0);
@@ -326,8 +372,9 @@ void Evaluate(const RobotModel<T>& model, const Configuration<T>& q, const Vec4<
       }
       const Vec4<T> roll_u = hx * Vx + hy * Vy;  // partials of r theta_dot
       const T vroll = hx * vx + hy * vy;
-      e.rate_u[n] = roll_u / r;
-      e.rate[n] = vroll / r;
+      const T inv_r = T(1) / r;
+      e.rate_u[n] = roll_u * inv_r;
+      e.rate[n] = vroll * inv_r;
       const T av = SmoothAbs(vroll, kSmoothSpeed_mps);
       e.rho[n] = (vroll / av) * tf.rolling_coefficient * (T(1) + tf.speed_coefficient_s_per_m * av);
       e.Phi.col(n) = -e.rho[n] * roll_u;
@@ -340,26 +387,102 @@ void Evaluate(const RobotModel<T>& model, const Configuration<T>& q, const Vec4<
         e.Phi.col(n) += e.slip_perQ[n] * lat_u;
         e.f_indep += e.slip_indep[n] * lat_u;
       }
-      if (HasFixedHeading(w.type) && (Value(w.mass_kg) > 0 || Value(w.spin_inertia_kgm2) > 0 ||
-                                      Value(w.yaw_inertia_kgm2) > 0)) {
-        // Rotating part (Eqs. 3.60-3.62): w = u6 n3 + theta_dot a, alpha0 = -theta_dot u6 h,
-        // I = I1 (1 - a a') + I2 a a' (I1 the diametral inertia, I2 the spin inertia).
-        const Vec3<T> a(-hy, hx, T(0));
-        Mat34<T> W = Wbody;
-        W.row(0) += a[0] * e.rate_u[n].transpose();
-        W.row(1) += a[1] * e.rate_u[n].transpose();
-        Mat3<T> I = w.yaw_inertia_kgm2 * Mat3<T>::Identity() +
-                    (w.spin_inertia_kgm2 - w.yaw_inertia_kgm2) * (a * a.transpose());
-        const T& th = e.rate[n];
-        const Vec3<T> omega(th * a[0], th * a[1], u6);
-        AddBody(e, w.mass_kg, Vec3<T>(w.x_m, w.y_m, r - h), V, W, Vec3<T>(-u6 * vy, u6 * vx, T(0)), I,
-                Vec3<T>(-th * u6 * hx, -th * u6 * hy, T(0)), omega, g);
-        e.own_weight[n] = w.mass_kg * g;
-      }
+      if (HasRotatingPart(w)) e.own_weight[n] = w.mass_kg * g;
     }
     e.hx[n] = hx;
     e.hy[n] = hy;
   }
+
+  // Speed terms of the fixed bodies, AddBody's with their constant V and W: a point p fixed in the
+  // body has a0 = (-u6 v_y, u6 v_x, 0), so V'a0 = (a0_x, a0_y, -p_y a0_x + p_x a0_y, 0). The body's
+  // dH0 = I alpha0 + w x Iw is zero (yaw inertia only, w = u6 n3, alpha0 = 0); a wheel's is
+  // -I2 theta_dot u6 h (I alpha0 = -I1 theta_dot u6 h, w x Iw = (I1 - I2) theta_dot u6 h), and
+  // W'dH0 = 0 for both (dH0 is horizontal and normal to the axle a).
+  for (int k = 0; k < fb.count; ++k) {
+    const T& px = fb.x_m[k];
+    const T& py = fb.y_m[k];
+    const T& pz = fb.z_m[k];
+    const T& m = fb.mass_kg[k];
+    const T ma0x = -m * u6 * (u2 + px * u6), ma0y = m * u6 * (u1 - py * u6);
+    e.D[0] -= ma0x;
+    e.D[1] -= ma0y;
+    e.D[2] -= px * ma0y - py * ma0x;
+    e.F0[0] += ma0x;
+    e.F0[1] += ma0y;
+    e.H0[0] -= pz * ma0y;
+    e.H0[1] += pz * ma0x;
+    e.H0[2] += px * ma0y - py * ma0x;
+    const int n = fb.unit[k];
+    if (n >= 0) {
+      const T gyro = fb.spin_inertia_kgm2[k] * e.rate[n] * u6;
+      e.H0[0] -= gyro * e.hx[n];
+      e.H0[1] -= gyro * e.hy[n];
+    }
+  }
+}
+
+// The constant parts of Evaluate (FixedBodies): AddBody at rest for the body D and for every
+// fixed-heading unit's rotating part (Eqs. 3.60-3.62: w = u6 n3 + theta_dot a, alpha0 =
+// -theta_dot u6 h, I = I1 (1 - a a') + I2 a a', I1 the diametral inertia, I2 the spin inertia).
+template <typename T>
+void FillFixedBodies(RobotModel<T>* model) {
+  const RobotDescription<T>& d = model->desc;
+  FixedBodies<T>& fb = model->fixed;
+  fb = FixedBodies<T>();
+  Eval<T> e;
+  const T& g = d.gravity_mps2;
+  const Vec3<T> zero = Vec3<T>::Zero();
+  Mat34<T> Wbody = Mat34<T>::Zero();
+  Wbody(2, 2) = T(1);
+  auto point_partials = [](const T& x, const T& y) {
+    Mat34<T> V = Mat34<T>::Zero();
+    V(0, 0) = T(1);
+    V(0, 2) = -y;
+    V(1, 1) = T(1);
+    V(1, 2) = x;
+    return V;
+  };
+  auto add = [&fb](int unit, const T& m, const Vec3<T>& p, const T& spin) {
+    const int k = fb.count++;
+    fb.unit[k] = unit;
+    fb.mass_kg[k] = m;
+    fb.x_m[k] = p[0];
+    fb.y_m[k] = p[1];
+    fb.z_m[k] = p[2];
+    fb.spin_inertia_kgm2[k] = spin;
+  };
+  {
+    const auto& c = d.body.com_m;
+    Mat3<T> I = Mat3<T>::Zero();
+    I(2, 2) = d.body.yaw_inertia_kgm2;
+    const Vec3<T> p(c[0], c[1], c[2]);
+    AddBody(e, d.body.mass_kg, p, point_partials(c[0], c[1]), Wbody, zero, I, zero, zero, g, false);
+    add(-1, d.body.mass_kg, p, T(0));
+  }
+  for (int n = 0; n < model->n_units; ++n) {
+    const WheelUnit<T>& w = d.units[n];
+    if (!HasRotatingPart(w)) continue;
+    const T& hx = model->heading_cos[n];
+    const T& hy = model->heading_sin[n];
+    const Mat34<T> V = point_partials(w.x_m, w.y_m);
+    const Vec4<T> rate_u = (hx * V.row(0).transpose() + hy * V.row(1).transpose()) / w.radius_m;
+    const Vec3<T> a(-hy, hx, T(0));
+    Mat34<T> W = Wbody;
+    W.row(0) += a[0] * rate_u.transpose();
+    W.row(1) += a[1] * rate_u.transpose();
+    const Mat3<T> I = w.yaw_inertia_kgm2 * Mat3<T>::Identity() +
+                      (w.spin_inertia_kgm2 - w.yaw_inertia_kgm2) * (a * a.transpose());
+    const Vec3<T> p(w.x_m, w.y_m, w.radius_m - d.body.centre_height_m);
+    AddBody(e, w.mass_kg, p, V, W, zero, I, zero, zero, g, false);
+    add(n, w.mass_kg, p, w.spin_inertia_kgm2);
+  }
+  fb.M = e.M;
+  fb.G = e.G;
+  fb.dF = e.dF;
+  fb.dH = e.dH;
+  fb.weight = e.weight;
+  fb.weight_x = e.weight_x;
+  fb.weight_y = e.weight_y;
 }
 
 // Vertical-load system S Q3 = rhs0 + R U_dot (see the header comment), solved: Q3 = Q0 + JQ U_dot.
@@ -410,11 +533,11 @@ void SolveVertical(const RobotModel<T>& model, const Eval<T>& e, VerticalSolve<T
   if (nc == 3) {
     const Eigen::Matrix<T, 3, 3> S3 = S.template topLeftCorner<3, 3>();
     const Eigen::Matrix<T, 3, 5> R3 = R.template topRows<3>();
-    store(Eigen::Matrix<T, 3, 5>(S3.partialPivLu().solve(R3)));
+    store(SolveSmall<T, 3, 5>(S3, R3));
   } else if (nc == 4) {
     const Eigen::Matrix<T, 4, 4> S4 = S.template topLeftCorner<4, 4>();
     const Eigen::Matrix<T, 4, 5> R4 = R.template topRows<4>();
-    store(Eigen::Matrix<T, 4, 5>(S4.partialPivLu().solve(R4)));
+    store(SolveSmall<T, 4, 5>(S4, R4));
   } else {
     store(MatR(S.partialPivLu().solve(R)));
   }
@@ -558,7 +681,7 @@ Vec4<T> ForwardFromEval(const RobotModel<T>& model, const Eval<T>& e, const Moto
   }
   const Mat4<T> A = Project(model, A_full);
   const Vec4<T> b = model.C.transpose() * b_full;
-  const Vec4<T> ud = A.partialPivLu().solve(b);
+  const Vec4<T> ud = SolveSmall<T, 4, 1>(A, b);
   if (loads_out || power_out) {
     const Vec4<T> Ud = model.C * ud;
     const Eigen::Matrix<T, kMaxUnits, 1> Q3 = vs.Q0 + vs.JQ * Ud;
@@ -837,6 +960,7 @@ RobotModel<T> Assemble(const RobotDescription<T>& d) {
     m.heading_cos[n] = cos(d.units[n].heading_rad);
     m.heading_sin[n] = sin(d.units[n].heading_rad);
   }
+  detail::FillFixedBodies(&m);
   // Step 1: constraint rows over (u1, u2, u6), eliminated with pivots preferred u2, u6, u1.
   Eigen::Matrix<T, kMaxUnits, 3> A = Eigen::Matrix<T, kMaxUnits, 3>::Zero();
   Eigen::Matrix<double, kMaxUnits, 4> Crows = Eigen::Matrix<double, kMaxUnits, 4>::Zero();
@@ -923,6 +1047,7 @@ RobotModel<T> Assemble(const RobotDescription<T>& d) {
       md.heading_cos[n] = Value(m.heading_cos[n]);
       md.heading_sin[n] = Value(m.heading_sin[n]);
     }
+    detail::FillFixedBodies(&md);
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < 4; ++j) md.C(i, j) = Value(m.C(i, j));
     std::mt19937 gen(1);
