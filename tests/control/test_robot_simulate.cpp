@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "cli_util.hpp"
 #include "wmrid/datasets/shipped_robots.hpp"
@@ -18,6 +19,7 @@
 #include "wmrid/datasets/run_log.hpp"
 #include "wmrid/models/plant.hpp"
 #include "wmrid/models/robot/simulate.hpp"
+#include "wmrid/models/sensors.hpp"
 
 namespace wmrid {
 namespace {
@@ -188,6 +190,64 @@ TEST(SimulateRobot, Concic3MatchesThePlant) {
   EXPECT_LT(stuck_samples, 370);  // and moving in between
   EXPECT_EQ(count_flips, 0);      // the encoders read the same counts
   std::printf("[ measured ] generic vs plant: worst state difference %.3g, stuck samples %d\n", worst, stuck_samples);
+}
+
+// The accuracy of the default integration (SimOptions: RK45 at 1e-9) against a reference at 1e-13
+// over 30 s of the bench's excitation (bench/bench_robot.cpp, BM_Simulate30s: drives 4 sin(0.2 t)
+// with a +-0.5 sin(0.5 t) left/right split, steer motors 0.3 sin(0.5 t), through the DAC): the
+// largest difference at the 300 samples of any wheel angle (in counts of that wheel's encoder),
+// of the position of G and of the heading. The omni turns about 50 rad in this run and its
+// differences grow along it to about half a count; the other robots stay below a thousandth.
+TEST(SimulateRobot, DefaultIntegrationAgainstATightReference) {
+  struct Bound {
+    double wheel_counts, position_m, heading_rad;
+  };
+  const std::map<std::string, Bound> bounds = {
+      {"concic3", {1e-3, 1e-7, 1e-7}},        {"concic3_truth", {1e-3, 1e-7, 1e-7}},
+      {"differential_drive", {1e-3, 1e-7, 1e-7}}, {"tricycle", {1e-3, 1e-7, 1e-7}},
+      {"omni", {1.0, 3e-5, 1e-5}},            {"skid_steer_4w", {1e-3, 1e-7, 1e-7}}};
+  for (const std::string& name : ShippedRobots()) {
+    SCOPED_TRACE(name);
+    const RobotFile f = ReadRobotDescription(ShippedRobotPath(name));
+    const robot::RobotModel<double> m = robot::Assemble(f.model);
+    robot::SimOptions tight;
+    tight.abs_tol = tight.rel_tol = 1e-13;
+    robot::RobotSimulator fast(m, f.sensors, f.control), ref(m, f.sensors, f.control, tight);
+    fast.Reset({});
+    ref.Reset({});
+    std::array<double, robot::kMaxUnits> counts_per_rad{};
+    for (int c = 0; c < m.n_units; ++c) {
+      const int d = f.model.units[c].drive;
+      counts_per_rad[c] = CountsPerRad(f.sensors.wheel_encoder_lines, d >= 0 ? f.model.drives[d].gear_ratio : 1.0);
+    }
+    double wheel = 0, position = 0, heading = 0;
+    std::vector<double> dac(m.n_motors);
+    for (int k = 0; k < 300; ++k) {
+      const double t = 0.1 * k;
+      for (int mo = 0; mo < m.n_motors; ++mo) {
+        const bool steer = f.model.drive_names[mo].find("steer") != std::string::npos;
+        const bool left = f.model.drive_names[mo].find("left") != std::string::npos;
+        dac[mo] = steer ? 0.3 * std::sin(0.5 * t) : 4.0 * std::sin(0.2 * t) + (left ? 0.5 : -0.5) * std::sin(0.5 * t);
+      }
+      fast.Step(dac);
+      ref.Step(dac);
+      const robot::SimState &a = fast.state(), &b = ref.state();
+      for (int c = 0; c < m.n_units; ++c) {
+        wheel = std::max(wheel, std::abs(a.wheel_rad[c] - b.wheel_rad[c]) * counts_per_rad[c]);
+      }
+      position = std::max(position, std::hypot(a.x_m - b.x_m, a.y_m - b.y_m));
+      heading = std::max(heading, std::abs(a.psi_rad - b.psi_rad));
+    }
+    EXPECT_GT(std::hypot(ref.state().x_m, ref.state().y_m), 0.3) << "the excitation should move the robot";
+    std::printf("[ measured ] %s: 30 s at the default tolerance vs 1e-13: wheel %.2g counts, position %.2g m, "
+                "heading %.2g rad; %.1f right-hand sides per period (reference %.1f)\n",
+                name.c_str(), wheel, position, heading, fast.derivative_evaluations() / 300.0,
+                ref.derivative_evaluations() / 300.0);
+    const Bound& bound = bounds.at(name);
+    EXPECT_LT(wheel, bound.wheel_counts);
+    EXPECT_LT(position, bound.position_m);
+    EXPECT_LT(heading, bound.heading_rad);
+  }
 }
 
 TEST(SimulateRobot, RefusesTimesOffThePeriodAndBadOptions) {
