@@ -1,13 +1,15 @@
-// wmrid compare: re-score PD / FF / CT built from "before" and "after" parameters against the
-// oracle (controllers from the plant's own parameters), same plant, same seeds.
+// wmrid compare: re-score PD / FF / CT from "before" and "after" parameters against the oracle (the
+// plant's own), same plant, same seeds; --robot: on descriptions (control/robot_control.hpp).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 
 #include "common.hpp"
 #include "option_checks.hpp"
 #include "wmrid/control/compare.hpp"
+#include "wmrid/control/robot_control.hpp"
 #include "wmrid/datasets/atomic_file.hpp"
 #include "wmrid/datasets/params_io.hpp"
 #include "wmrid/report/compare_report.hpp"
@@ -18,25 +20,30 @@ namespace {
 namespace fs = std::filesystem;
 
 struct CompareArgs {
-  std::string plant, before, after, calibration, out;
-  std::string trajectories = "SL_1,SL_2,LC_1,LC_2";
+  std::string plant, before, after, calibration, out, robot;
+  std::string trajectories;  // default: SL_1,SL_2,LC_1,LC_2 (CONCIC III), DefaultRobotTrajectories (--robot)
   std::string controllers = "PD,FF,CT";
   std::uint64_t seed = 1;
   bool plant_is_model = false;
   bool json = false;
 };
 
-std::vector<std::string> SplitList(const std::string& s, const char* option) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ','))
-    if (!item.empty()) out.push_back(item);
-  if (out.empty()) throw BadArgument(std::string(option) + " '" + s + "': an empty list (give comma-separated names)");
-  return out;
+void RunRobotCompare(const CompareArgs& a) {
+  if (!a.out.empty() || !a.calibration.empty()) throw BadArgument("--robot: --out and --calibration are not supported yet");
+  const RobotFile plant = ReadRobotDescription(a.plant), before = ReadRobotDescription(a.robot);
+  const std::optional<RobotFile> after = a.after.empty() ? std::nullopt : std::optional(ReadRobotDescription(a.after));
+  control::RobotCompareOptions o;
+  if (!a.trajectories.empty()) o.trajectories = control::SplitNameList(a.trajectories, "--trajectories");
+  o.controllers = control::SplitNameList(a.controllers, "--controllers");
+  o.seed = a.seed;
+  const control::RobotCompareResult res = control::CompareRobot(plant, before, after ? &*after : nullptr, o);
+  if (a.json) PrintJson(control::ToJson(res));
+  Say(a.json, control::FormatText(res));
 }
 
 void RunCompare(const CompareArgs& a) {
+  if (!a.robot.empty()) return RunRobotCompare(a);
+  if (a.before.empty() || a.after.empty()) throw BadArgument("--before and --after are required (without --robot)");
   RobotConfig plant = ReadParams(a.plant);
   RobotConfig before = ReadParams(a.before);
   RobotConfig after = ReadParams(a.after);
@@ -45,8 +52,8 @@ void RunCompare(const CompareArgs& a) {
     ApplyParamOverlay(a.calibration, after);
   }
   CompareOptions o;
-  o.trajectories = SplitList(a.trajectories, "--trajectories");
-  o.controllers = SplitList(a.controllers, "--controllers");
+  o.trajectories = control::SplitNameList(a.trajectories.empty() ? "SL_1,SL_2,LC_1,LC_2" : a.trajectories, "--trajectories");
+  o.controllers = control::SplitNameList(a.controllers, "--controllers");
   if (!a.out.empty()) {
     std::vector<NamedPath> inputs = {
         {"--plant", a.plant}, {"--before", a.before}, {"--after", a.after}, {"--calibration", a.calibration}};
@@ -63,12 +70,8 @@ void RunCompare(const CompareArgs& a) {
   control::CompareSources src{a.plant, a.before, a.after, a.plant_is_model};
   const std::string text = control::FormatCompareTables(res, o, src);
   if (!a.out.empty()) report::WriteCompareReport(res, o, src, a.out);
-  if (a.json) {
-    PrintJson(control::ToJson(res, src));
-    Say(true, text);
-  } else {
-    Say(false, text);
-  }
+  if (a.json) PrintJson(control::ToJson(res, src));
+  Say(a.json, text);
 }
 
 }  // namespace
@@ -78,10 +81,13 @@ void AddCompareCommand(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "compare", "Re-score PD/FF/CT with controllers from --before and --after parameters against the oracle");
   sub->add_option("--plant", args->plant, "plant parameter file (the truth, or an identified model)")->required();
-  sub->add_option("--before", args->before, "controller parameters before (e.g. nominal)")->required();
-  sub->add_option("--after", args->after, "controller parameters after (e.g. identified)")->required();
+  sub->add_option("--before", args->before, "controller parameters before (e.g. nominal); required without --robot");
+  sub->add_option("--after", args->after, "controller parameters after (e.g. identified); optional with --robot");
+  sub->add_option("--robot", args->robot, "a robot description (datasets/robots/), the before set: --plant and --after "
+                  "are descriptions too, compared on the generic model");
   sub->add_option("--calibration", args->calibration, "calibration file applied on top of --before and --after");
-  sub->add_option("--trajectories", args->trajectories, "comma-separated presets or trajectory files")->capture_default_str();
+  sub->add_option("--trajectories", args->trajectories, "comma-separated presets or trajectory files (--robot: also "
+                  "<preset>_lateral, <preset>_spin where the robot drives u2)");
   sub->add_option("--controllers", args->controllers, "comma-separated: PD, CPD, FF, CT, JCT, FFOL (FF table open loop)")
       ->capture_default_str();
   sub->add_option("--out", args->out, "folder for the tables, JSON, FF tables and plots");

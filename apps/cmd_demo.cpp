@@ -1,22 +1,23 @@
 // wmrid demo: the whole pipeline on the shipped CONCIC III data, through the same library calls the
 // commands make: 1. calibrate the bench data, 2. identify from the logged runs, 3. compare nominal
-// (before) against identified (after) against truth (oracle), 4. write the report. Everything is
-// written into a temporary folder beside --out, renamed to --out at the end: an interrupted or
-// failed demo leaves no partial folder. The summary tables go to stdout, progress to stderr.
+// (before) against identified (after) against truth (oracle), 4. the other shipped robots
+// (report/robot_demo.hpp), 5. write the report (written into a temporary folder beside --out,
+// renamed to --out at the end). The tables (or --json) go to stdout, progress to stderr.
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <sstream>
 
 #include "common.hpp"
 #include "folder_jobs.hpp"
 #include "wmrid/control/compare.hpp"
 #include "wmrid/datasets/atomic_file.hpp"
+#include "wmrid/datasets/csv.hpp"
 #include "wmrid/datasets/params_io.hpp"
 #include "wmrid/report/compare_report.hpp"
 #include "wmrid/report/demo_report.hpp"
+#include "wmrid/report/robot_demo.hpp"
 
 namespace wmrid::app {
 namespace {
@@ -26,6 +27,7 @@ namespace fs = std::filesystem;
 struct DemoArgs {
   std::string out = "out/demo";
   std::string data = "datasets/concic3";
+  bool json = false;
 };
 
 // Steps 1-3 into `tmp`; the tables and the report name the final folder `o`.
@@ -70,17 +72,17 @@ void RunDemo(const DemoArgs& a) {
   PrepareOutputFolder(tmp);
   try {
     report::DemoResult r = RunSteps(a, tmp);
+    Progress("\n== 4. tricycle, omni, skid steer: identify from synthetic runs of each truth, re-score PD, FF, CT");
+    std::vector<report::RobotDemoEntry> robots = report::RunRobotDemos(report::ReadShippedRobots(), {});
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    Progress("\n== 4. report");
+    Progress("\n== 5. report");
     report::WriteDemoReport(r, tmp);
     fs::remove_all(out, ec);
     fs::rename(tmp, out);
     std::fflush(stderr);
-    std::fputs(report::FormatDemoSummary(r).c_str(), stdout);
-    std::fflush(stdout);
-    std::ostringstream os;
-    os << "\ndemo: done in " << r.seconds << " s; report: " << a.out << "/report.html";
-    Progress(os.str());
+    if (a.json) PrintJson(report::DemoJson(r, robots));
+    Say(a.json, report::FormatDemoSummary(r) + report::FormatRobotDemo(robots));
+    Progress("\ndemo: done in " + FormatNumber(r.seconds) + " s; report: " + a.out + "/report.html");
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;
@@ -94,6 +96,7 @@ void AddDemoCommand(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("demo", "Run the whole pipeline on the shipped CONCIC III data and write the report");
   sub->add_option("--out", args->out, "output folder")->capture_default_str();
   sub->add_option("--data", args->data, "data folder (nominal.yaml, truth.yaml, calibration/, runs/)")->capture_default_str();
+  sub->add_flag("--json", args->json, "print {\"robots\": [...]} (identification and RMS path errors) on stdout");
   sub->callback([args] { RunDemo(*args); });
 }
 

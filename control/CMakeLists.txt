@@ -14,4 +14,7 @@ wmrid_layer(NAME control
     src/jobs.cpp
     src/output.cpp
     src/robot_jobs.cpp
+    src/robot_trajectory.cpp
+    src/robot_control.cpp
+    src/robot_excitation.cpp
   DEPS wmrid::models wmrid::datasets)

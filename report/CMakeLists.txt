@@ -11,5 +11,6 @@ wmrid_layer(NAME report
     src/identification_report.cpp
     src/compare_report.cpp
     src/demo_report.cpp
+    src/robot_demo.cpp
   DEPS wmrid::calibration wmrid::control wmrid::identification opencv_core
   PRIVATE_DEPS opencv_imgproc ZLIB::ZLIB)
