@@ -94,6 +94,10 @@ void RobotOdometry::Update(const robot::SimMeasurement& m) {
   prev_ = m;
 }
 
+robot::Mat4<double> PdScale(const RobotFile& description) {
+  return robot::MassMatrix(robot::Assemble(description.model), robot::Configuration<double>());
+}
+
 Eigen::MatrixXd MotorPartialRates(const robot::RobotModel<double>& model, const robot::Configuration<double>& q) {
   Eigen::MatrixXd B = Eigen::MatrixXd::Zero(model.n, model.n_motors);
   for (int j = 0; j < model.n; ++j) {
@@ -110,7 +114,7 @@ Eigen::MatrixXd MotorPartialRates(const robot::RobotModel<double>& model, const 
 // ---------------------------------------------------------------------------------------------
 
 RobotController::RobotController(ControllerKind kind, const RobotFile& est, const RobotTrajectorySpec& trajectory,
-                                 Gains gains, int samples)
+                                 Gains gains, int samples, const robot::Mat4<double>* pd_scale)
     : kind_(kind), model_(robot::Assemble(est.model)), dac_range_V_(est.sensors.dac_range_V),
       ref_(model_, trajectory), gains_(gains), T_(est.control.period_s), odo_(model_, T_) {
   if (kind != ControllerKind::kPD && kind != ControllerKind::kFF && kind != ControllerKind::kCT) {
@@ -118,7 +122,7 @@ RobotController::RobotController(ControllerKind kind, const RobotFile& est, cons
   }
   if (samples < 1) throw std::invalid_argument("RobotController: samples must be >= 1");
   if (!std::isfinite(gains.kp) || !std::isfinite(gains.kd)) throw std::invalid_argument("gains must be finite");
-  M0_ = robot::MassMatrix(model_, robot::Configuration<double>());
+  M0_ = pd_scale ? *pd_scale : robot::MassMatrix(model_, robot::Configuration<double>());
   sigma_d_.assign(static_cast<std::size_t>(samples) + 2, Vec4<double>::Zero());
   for (std::size_t k = 1; k < sigma_d_.size(); ++k) {
     const double t = static_cast<double>(k - 1) * T_;
@@ -335,11 +339,12 @@ RobotCompareResult CompareRobot(const RobotFile& plant, const RobotFile& before,
     }
   }
   res.runs.resize(jobs.size());
+  const robot::Mat4<double> pd_scale = PdScale(before);
   auto run = [&](std::size_t i) {
     const Job& j = jobs[i];
     const RobotReference ref(plant_model, specs[j.trajectory]);
     const int samples = RunSamples(ref.duration_s(), plant.control.period_s, o.settle_s);
-    RobotController ctrl(ParseControllerKind(j.controller), *j.est, specs[j.trajectory], o.gains, samples);
+    RobotController ctrl(ParseControllerKind(j.controller), *j.est, specs[j.trajectory], o.gains, samples, &pd_scale);
     const RobotRunResult rr = RunRobotClosedLoop(plant, ctrl, samples, j.seed, o.disturbance);
     RobotCompareRun& out = res.runs[i];
     out.trajectory = res.trajectories[j.trajectory];

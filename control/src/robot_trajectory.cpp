@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "wmrid/models/actuator.hpp"
+
 namespace wmrid::control {
 namespace {
 
@@ -40,10 +42,10 @@ std::vector<std::string> RobotTrajectoryNames(const robot::RobotModel<double>& m
 }
 
 std::vector<std::string> DefaultRobotTrajectories(const robot::RobotModel<double>& model) {
-  std::vector<std::string> out = {"SL_2", "LC_2"};
+  std::vector<std::string> out = {"SL_1", "LC_1"};
   if (DrivesLateral(model)) {
-    out.push_back("LC_2_lateral");
-    out.push_back("SL_2_spin");
+    out.push_back("LC_1_lateral");
+    out.push_back("SL_1_spin");
   }
   return out;
 }
@@ -168,6 +170,7 @@ RobotFeasibility CheckRobotFeasibility(const robot::RobotModel<double>& model, c
   f.motors = desc.drive_names;
   for (const auto& u : desc.units) f.units.push_back(u.name);
   f.peak_current_A.assign(desc.drives.size(), 0.0);
+  f.peak_dac_V.assign(desc.drives.size(), 0.0);
   f.peak_slip_ratio.assign(desc.units.size(), 0.0);
   f.peak_steer_rate_radps.assign(desc.units.size(), 0.0);
   std::vector<double> sum_sq(desc.drives.size(), 0.0);
@@ -180,6 +183,8 @@ RobotFeasibility CheckRobotFeasibility(const robot::RobotModel<double>& model, c
     for (std::size_t m = 0; m < desc.drives.size(); ++m) {
       const double i = std::abs(inv.current_A[static_cast<int>(m)]);
       f.peak_current_A[m] = std::max(f.peak_current_A[m], i);
+      const double v = std::abs(AmplifierVoltage(desc.drives[m], inv.current_A[static_cast<int>(m)]));
+      f.peak_dac_V[m] = std::max(f.peak_dac_V[m], v);
       sum_sq[m] += i * i;
     }
     const RobotDesired later = ref.At(t + 0.5 * o.step_s), earlier = ref.At(t - 0.5 * o.step_s);
@@ -206,6 +211,12 @@ RobotFeasibility CheckRobotFeasibility(const robot::RobotModel<double>& model, c
       os.str("");
       os << "motor " << desc.drive_names[m] << ": peak current " << f.peak_current_A[m] << " A over the amplifier's peak "
          << dr.peak_current_A << " A";
+      say(os.str());
+    }
+    if (f.peak_dac_V[m] > o.dac_range_V) {
+      os.str("");
+      os << "motor " << desc.drive_names[m] << ": the current asks for " << f.peak_dac_V[m] << " V, beyond the DAC's "
+         << o.dac_range_V << " V";
       say(os.str());
     }
     if (rms > dr.continuous_current_A) {

@@ -93,7 +93,9 @@ RobotDemoEntry Concic3DemoEntry(const DemoResult& r) {
   e.robot = r.nominal.robot;
   for (const auto* estimates : {&r.identification.fit.base, &r.identification.fit.parameters}) {
     for (const auto& est : *estimates) {
-      if (!est.estimated) continue;
+      bool seen = false;
+      for (const auto& row : e.identification) seen |= row.parameter == est.name;
+      if (!est.estimated || seen) continue;
       RobotDemoParameter row;
       row.parameter = est.name;
       if (!id::ValueOf(r.nominal.physical, est.name, &row.nominal) || !id::ValueOf(r.truth.physical, est.name, &row.truth)) {

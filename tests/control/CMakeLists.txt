@@ -6,4 +6,6 @@ wmrid_test(test_cli_control SOURCES test_cli_control.cpp DEPS wmrid::control wmr
 add_dependencies(test_cli_control wmrid)
 wmrid_test(test_robot_simulate SOURCES test_robot_simulate.cpp DEPS wmrid::control wmrid::datasets wmrid::test_cli)
 add_dependencies(test_robot_simulate wmrid)
-wmrid_test(test_robot_control SOURCES test_robot_control.cpp DEPS wmrid::control wmrid::datasets)
+wmrid_test(test_robot_control SOURCES test_robot_control.cpp DEPS wmrid::control wmrid::identification wmrid::datasets)
+wmrid_test(test_robot_control_cli SOURCES test_robot_control_cli.cpp DEPS wmrid::test_cli nlohmann_json::nlohmann_json)
+add_dependencies(test_robot_control_cli wmrid)

@@ -12,8 +12,8 @@
 // sigma_d = integral of u_d (Simpson over each period), and the desired speed is sigma_d's first
 // difference, so that both sides carry the same half-period lag (controllers.hpp).
 //
-//   PD   generalised force M0 (Kp e_sigma + Kd e_u) on the motor-driven speeds, M0 the estimated
-//        mass matrix at rest, turned into motor currents by the minimum-norm allocation of the
+//   PD   generalised force M0 (Kp e_sigma + Kd e_u) on the motor-driven speeds, M0 a mass matrix
+//        at rest (CompareRobot: the "before" description's for all three sets), turned into motor currents by the minimum-norm allocation of the
 //        inverse dynamics (I = G'(G G')^-1 f, G = B K_t, B the motors' partial rates), plus each
 //        motor's no-load current at its measured rate. (For CONCIC III's layout the joint gains
 //        reflected through the Jacobian give a similar stiffness; this form also serves the omni,
@@ -72,14 +72,20 @@ class RobotOdometry {
   std::vector<double> motor_rate_;
 };
 
+// The mass matrix at rest (steer angles 0) of a description: the PD's scale.
+robot::Mat4<double> PdScale(const RobotFile& description);
+
 // Motor m's partial rates: column m of B (d rate_m / d u_j), at configuration q.
 Eigen::MatrixXd MotorPartialRates(const robot::RobotModel<double>& model, const robot::Configuration<double>& q);
 
 class RobotController {
  public:
   // kind: PD, FF or CT (std::invalid_argument for the others). `samples` sizes the tables.
+  // `pd_scale`: the mass matrix M0 that scales the PD (default: the estimated description's at
+  // rest); a comparison passes one for all its parameter sets, so that the PD is the same numbers
+  // in each (its gains fixed once, as controllers.hpp's are).
   RobotController(ControllerKind kind, const RobotFile& estimated, const RobotTrajectorySpec& trajectory, Gains gains,
-                  int samples);
+                  int samples, const robot::Mat4<double>* pd_scale = nullptr);
   RobotController(const RobotController&) = delete;  // the odometry points into the model
   RobotController& operator=(const RobotController&) = delete;
   std::string Name() const { return ControllerName(kind_); }

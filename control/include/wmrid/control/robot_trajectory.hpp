@@ -53,8 +53,9 @@ struct RobotTrajectorySpec {
 // and, where u2 is an independent speed that some motor drives (omni), "<preset>_lateral" (constant
 // heading) and "<preset>_spin" (a quarter turn over the path) for every preset.
 std::vector<std::string> RobotTrajectoryNames(const robot::RobotModel<double>& model);
-// The default set of wmrid compare --robot: SL_2 and LC_2, plus LC_2_lateral and SL_2_spin where
-// the model can make them.
+// The default set of wmrid compare --robot: SL_1 and LC_1 (the gentlest of Chapter 5: a tricycle
+// on one CONCIC III drive cannot give SL_2's or LC_2's acceleration within the DAC's 10 V), plus
+// LC_1_lateral and SL_1_spin where the model can make them.
 std::vector<std::string> DefaultRobotTrajectories(const robot::RobotModel<double>& model);
 // The spec of a name; std::invalid_argument listing the valid names for an unknown one.
 RobotTrajectorySpec ParseRobotTrajectory(const std::string& name, const robot::RobotModel<double>& model);
@@ -99,16 +100,19 @@ double SteadySteer(const robot::RobotModel<double>& model, int c, const robot::V
 robot::Configuration<double> DesiredConfiguration(const RobotDesired& d);
 
 // Feasibility per unit along the desired motion (inverse dynamics of `model`, grid step_s):
-// every motor's peak |current| against its amplifier's peak and continuous limits, every contact's
+// every motor's peak |current| against its amplifier's peak and continuous (rms) limits and the DAC
+// range (the volts the amplifier line needs for it), every contact's
 // horizontal force against mu Q3 (slip), every steered unit's peak |phi_A rate| against the limit.
 struct RobotFeasibilityOptions {
   double friction_coefficient = 0.6;  // mu, tire on floor (as feasibility.hpp)
   double steer_rate_limit_radps = 3.0;  // a steer motor's rate limit (the descriptions have none)
   double step_s = 0.01;
+  double dac_range_V = 10.0;            // the controllers' clamp
 };
 struct RobotFeasibility {
   std::vector<std::string> motors, units;
   std::vector<double> peak_current_A;        // per motor
+  std::vector<double> peak_dac_V;            // per motor: |volts| that current asks of the amplifier
   std::vector<double> peak_slip_ratio;       // per unit: |horizontal force| / (mu Q3)
   std::vector<double> peak_steer_rate_radps; // per unit (0 for units without steer)
   std::vector<std::string> problems;         // one sentence each
