@@ -25,7 +25,7 @@ struct CompareArgs {
   std::string controllers = "PD,FF,CT";
   std::uint64_t seed = 1;
   bool plant_is_model = false;
-  bool json = false;
+  bool json = false, trajectories_given = false;
 };
 
 void RunRobotCompare(const CompareArgs& a) {
@@ -33,7 +33,7 @@ void RunRobotCompare(const CompareArgs& a) {
   const RobotFile plant = ReadRobotDescription(a.plant), before = ReadRobotDescription(a.robot);
   const std::optional<RobotFile> after = a.after.empty() ? std::nullopt : std::optional(ReadRobotDescription(a.after));
   control::RobotCompareOptions o;
-  if (!a.trajectories.empty()) o.trajectories = control::SplitNameList(a.trajectories, "--trajectories");
+  if (a.trajectories_given) o.trajectories = control::SplitNameList(a.trajectories, "--trajectories");
   o.controllers = control::SplitNameList(a.controllers, "--controllers");
   o.seed = a.seed;
   const control::RobotCompareResult res = control::CompareRobot(plant, before, after ? &*after : nullptr, o);
@@ -52,7 +52,7 @@ void RunCompare(const CompareArgs& a) {
     ApplyParamOverlay(a.calibration, after);
   }
   CompareOptions o;
-  o.trajectories = control::SplitNameList(a.trajectories.empty() ? "SL_1,SL_2,LC_1,LC_2" : a.trajectories, "--trajectories");
+  o.trajectories = control::SplitNameList(a.trajectories_given ? a.trajectories : "SL_1,SL_2,LC_1,LC_2", "--trajectories");
   o.controllers = control::SplitNameList(a.controllers, "--controllers");
   if (!a.out.empty()) {
     std::vector<NamedPath> inputs = {
@@ -86,7 +86,7 @@ void AddCompareCommand(CLI::App& app) {
   sub->add_option("--robot", args->robot, "a robot description (datasets/robots/), the before set: --plant and --after "
                   "are descriptions too, compared on the generic model");
   sub->add_option("--calibration", args->calibration, "calibration file applied on top of --before and --after");
-  sub->add_option("--trajectories", args->trajectories, "comma-separated presets or trajectory files (--robot: also "
+  CLI::Option* t = sub->add_option("--trajectories", args->trajectories, "comma-separated presets or trajectory files (--robot: also "
                   "<preset>_lateral, <preset>_spin where the robot drives u2)");
   sub->add_option("--controllers", args->controllers, "comma-separated: PD, CPD, FF, CT, JCT, FFOL (FF table open loop)")
       ->capture_default_str();
@@ -96,7 +96,7 @@ void AddCompareCommand(CLI::App& app) {
   sub->add_flag("--plant-is-model", args->plant_is_model,
                 "the plant is an identified model, not the robot: the before/after difference is a prediction");
   sub->add_flag("--json", args->json, "print the results as JSON on stdout");
-  sub->callback([args] { RunCompare(*args); });
+  sub->callback([args, t] { args->trajectories_given = t->count() > 0, RunCompare(*args); });
 }
 
 }  // namespace wmrid::app
