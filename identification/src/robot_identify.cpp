@@ -462,9 +462,9 @@ std::string TextReport(const RobotIdentifyResult& r) {
   for (const RobotEstimate& e : r.estimates) {
     os << "  " << e.name << " = " << Fmt(e.value, "%.6g");
     if (e.estimated) os << " +- " << Fmt(e.std, "%.3g");
+    else os << " (held)";
     if (e.estimated && e.std_calibration > 0)
       os << " (fit " << Fmt(e.std_fit, "%.3g") << ", calibration " << Fmt(e.std_calibration, "%.3g") << ")";
-    else os << " (held)";
     os << "   (description " << Fmt(e.nominal, "%.6g") << "; " << e.combines << ")\n";
   }
   for (const RobotRunReport& rep : r.runs) {
