@@ -1,7 +1,8 @@
 // Timings of the generic model (models/robot/): CONCIC III forward and inverse dynamics through
 // the assembly (the hand-written model's are BM_ForwardDynamics / BM_InverseDynamics in
-// bench_models.cpp), the omni's (four steer-drive units, eight motors), and 30 s of simulation at
-// 10 Hz for every shipped description. Run from the project root:
+// bench_models.cpp), the omni's (four steer-drive units, eight motors), 30 s of simulation at
+// 10 Hz for every shipped description (with the right-hand sides per period as a counter) and one
+// simulator right-hand side. Run from the project root:
 //   ./build/bench/wmrid_bench_robot --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
