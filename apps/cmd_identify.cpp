@@ -1,6 +1,8 @@
 // wmrid identify: logged runs -> identified parameter file (+ std), JSON summary, text report, plots.
 // Parses the options, reads the files through datasets/, calls id::Identify, prints and writes.
 #include <algorithm>
+#include <charconv>
+#include <cstdlib>
 #include <filesystem>
 #include <set>
 
@@ -28,7 +30,24 @@ struct IdentifyArgs {
   std::string params, calibration, log_dir, method = "equation-error", config, current, out, report, robot;
   std::vector<std::string> logs, hold_out;
   bool json = false, validate = false;
+  int threads = 0;  // --threads; 0: WMRID_THREADS, else the config's solver.threads
 };
+
+// The solver's thread count: --threads, else the environment's WMRID_THREADS, else the config's.
+void ApplyThreads(const IdentifyArgs& a, id::IdentifyConfig* config) {
+  if (a.threads > 0) {
+    config->solver.threads = a.threads;
+    return;
+  }
+  const char* env = std::getenv("WMRID_THREADS");
+  if (env == nullptr || *env == 0) return;
+  const std::string text(env);
+  int v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || end != text.data() + text.size() || v < 1 || v > 256)
+    throw BadArgument("WMRID_THREADS=" + text + ": the solver's thread count must be an integer from 1 to 256");
+  config->solver.threads = v;
+}
 
 std::vector<std::string> CollectLogs(const IdentifyArgs& a) { return CollectRunLogs(a.logs, a.log_dir, a.hold_out); }
 
@@ -59,6 +78,7 @@ id::IdentifyRequest ReadRequest(const IdentifyArgs& a) {
   rq.config = a.config.empty() ? id::DefaultConfig() : id::ReadIdentifyConfig(a.config);
   if (!a.current.empty()) rq.config.current = a.current == "dac" ? id::CurrentSource::kDac : id::CurrentSource::kReadback;
   rq.config_name = a.config.empty() ? "default config" : a.config;
+  ApplyThreads(a, &rq.config);
   rq.method = a.method == "output-error" ? id::Method::kOutputError : id::Method::kEquationError;
   rq.validate = a.validate || !a.report.empty();
   rq.sources = {a.params, a.calibration, a.config};
@@ -171,6 +191,9 @@ void AddIdentifyCommand(CLI::App& app) {
   sub->add_option("--report", args->report, "folder for identification.json, identification.txt and PNG plots (validates)");
   sub->add_flag("--validate", args->validate,
                 "simulate every run under its logged DAC input and report the fit % (--report implies it)");
+  sub->add_option("--threads", args->threads,
+                  "solver threads (default: the environment variable WMRID_THREADS, else the config's solver.threads)")
+      ->check(CLI::Range(1, 256));
   sub->add_flag("--json", args->json, "print the JSON summary on stdout (text goes to stderr)");
   sub->add_option("--robot", args->robot,
                   "robot description (datasets/robots/*.yaml): identify it from its --log run logs (instead of "

@@ -149,13 +149,15 @@ const LongLog& Long() {
   return l;
 }
 
-void BM_EquationErrorLong(benchmark::State& state) {
+// The first `seconds` of the long log fitted with the least-squares solver asked for (normal
+// equations accumulated per residual block, or Ceres's) on `threads` threads.
+void EquationErrorLong(benchmark::State& state, long seconds, bool normal_equations, int threads) {
   const LongLog& l = Long();
   wmrid::RobotConfig ref = wmrid::ReadParams("datasets/concic3/nominal.yaml");
   ref.control.period_s = 0.01;
   ref.physical.left = l.plant.physical.left;  // the drive calibration (amplifier, no-load, K_t) as known
   ref.physical.right = l.plant.physical.right;
-  const auto n = static_cast<std::size_t>(state.range(0) * 100);
+  const auto n = static_cast<std::size_t>(seconds * 100);
   wmrid::RunLog log = l.log;
   for (auto* v : {&log.t_s, &log.wheel_left_rad, &log.wheel_right_rad, &log.dac_left_V, &log.dac_right_V,
                   &log.current_left_A, &log.current_right_A})
@@ -163,20 +165,34 @@ void BM_EquationErrorLong(benchmark::State& state) {
   wmrid::id::IdentifyConfig cfg = wmrid::id::DefaultConfig();
   cfg.wheel_difference_span = 30;  // the same +-0.3 s stencil as 3 periods at 10 Hz
   cfg.chunk_samples = 500;
+  cfg.solver.normal_equations = normal_equations;
+  cfg.solver.threads = threads;
   double yaw = 0;
-  int rows = 0;
+  int rows = 0, iterations = 0;
   for (auto _ : state) {
     const auto runs = wmrid::id::ConditionRuns({log}, ref, cfg);
     const auto r = wmrid::id::EstimateEquationError(runs, ref, cfg);
     yaw = r.base[1].value;
     rows = runs[0].used_wheel;
+    iterations = r.solver.iterations;
   }
   state.counters["samples"] = static_cast<double>(n);
   state.counters["yaw_inertia"] = yaw;
   state.counters["rows_used"] = static_cast<double>(rows);
+  state.counters["iterations"] = iterations;
   state.counters["max_rss_MiB"] = MaxRssMiB();
 }
+
+// Conditioning and fit of the first range(0) seconds, the default solver on 2 threads.
+void BM_EquationErrorLong(benchmark::State& state) { EquationErrorLong(state, state.range(0), true, 2); }
 BENCHMARK(BM_EquationErrorLong)->Arg(360)->Arg(900)->Arg(1800)->Arg(3600)->Unit(benchmark::kMillisecond)->Iterations(1)->MeasureProcessCPUTime()->UseRealTime();
+
+// The hour by solver (range(0): 1 normal equations, 0 Ceres) and threads (range(1)): the
+// normal equations against Ceres, and 1 against 2 threads.
+void BM_EquationErrorHourSolver(benchmark::State& state) {
+  EquationErrorLong(state, 3600, state.range(0) != 0, static_cast<int>(state.range(1)));
+}
+BENCHMARK(BM_EquationErrorHourSolver)->Args({1, 1})->Args({1, 2})->Args({0, 2})->Unit(benchmark::kMillisecond)->Iterations(1)->MeasureProcessCPUTime()->UseRealTime();
 
 
 wmrid::RunLog Rows(const wmrid::RunLog& log, std::size_t first, std::size_t n) {

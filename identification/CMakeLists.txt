@@ -22,6 +22,7 @@ wmrid_layer(NAME identification
     src/condition_runs.cpp
     src/equation_error.cpp
     src/equation_error_noise.cpp
+    src/equation_error_normal.cpp
     src/equation_error_problem.cpp
     src/equation_error_rows_double.cpp
     src/equation_error_rows_jet.cpp

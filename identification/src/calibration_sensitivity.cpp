@@ -61,6 +61,7 @@ Eigen::MatrixXd CalibrationSensitivity(const std::vector<ConditionedRun>& runs, 
   const bool instruments = st.chord_instruments.num_rows > 0;
   const ceres::CRSMatrix& Z = instruments ? st.chord_instruments : st.jacobian;
   const Eigen::MatrixXd Gi = instruments ? st.chord_gain_inverse : NormalInverse(st.jacobian, st.problem.columns(n));
+  std::vector<ConditionedRun> runs_c;  // the runs with the currents of a moved amplifier line
   for (Eigen::Index j = 0; j < m; ++j) {
     const std::string& name = cal.names[static_cast<std::size_t>(j)];
     const double sigma = std::sqrt(std::max(cal.covariance(j, j), 0.0));
@@ -80,14 +81,10 @@ Eigen::MatrixXd CalibrationSensitivity(const std::vector<ConditionedRun>& runs, 
       *field += side == 0 ? sigma : -sigma;
       // The amplifier line acts through the currents the runs hold (their masks, with the rows
       // the pipeline dropped, stay); the other constants through the held model.
-      std::vector<ConditionedRun> runs_c;
       if (amplifier) {
-        runs_c = runs;
-        const std::vector<ConditionedRun> again = ConditionRuns(*calibration.logs, ref, config);
-        for (std::size_t r = 0; r < runs.size(); ++r) {
-          runs_c[r].current_left_A = again[r].current_left_A;
-          runs_c[r].current_right_A = again[r].current_right_A;
-        }
+        if (runs_c.empty()) runs_c = runs;
+        for (std::size_t r = 0; r < runs.size(); ++r)
+          ConditionedCurrents((*calibration.logs)[r], ref, config, &runs_c[r].current_left_A, &runs_c[r].current_right_A);
       }
       moved[side] = NewtonStep(st.table.WithReference(ref.physical), amplifier ? runs_c : runs, st, config, Z, Gi);
     }

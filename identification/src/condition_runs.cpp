@@ -120,6 +120,13 @@ void HeldCurrents(const RunLog& log, const RobotParams<double>& p, const Identif
 // Hat weight of the held current of period k + m in the average over [k - s, k + s].
 double HatWeight(int m, int sp) { return (sp - std::abs(m + 0.5)) / (sp * sp); }
 
+// The hat average of the held currents i over [j - sp, j + sp) (WheelSignals' current).
+double HatAverage(const std::vector<double>& i, int j, int sp) {
+  double sum = 0;
+  for (int m = -sp; m < sp; ++m) sum += HatWeight(m, sp) * i[static_cast<std::size_t>(j + m)];
+  return sum;
+}
+
 // Wheel rates, accelerations over the span sp and the hat-averaged held currents (identify.hpp).
 void WheelSignals(const RunLog& log, const std::vector<double>& il, const std::vector<double>& ir, int sp, double T,
                   ConditionedRun* c) {
@@ -139,17 +146,15 @@ void WheelSignals(const RunLog& log, const std::vector<double>& il, const std::v
     // The rates for the state terms are hat-averaged over the same window as the current (s = 1:
     // the central difference): a central difference over one period would carry the encoders'
     // quantization into the friction regressors, which the AR whitening then amplifies.
-    double sl = 0, sr = 0, rl = 0, rr = 0;
+    double rl = 0, rr = 0;
     for (int m = -sp; m < sp; ++m) {
       const double w = HatWeight(m, sp);
       const auto i = static_cast<std::size_t>(jj + m);
-      sl += w * il[i];
-      sr += w * ir[i];
       rl += w * (tl[i + 1] - tl[i]);
       rr += w * (tr[i + 1] - tr[i]);
     }
-    c->current_left_A[j] = sl;
-    c->current_right_A[j] = sr;
+    c->current_left_A[j] = HatAverage(il, jj, sp);
+    c->current_right_A[j] = HatAverage(ir, jj, sp);
     c->wheel_rate_left_radps[j] = rl / T;
     c->wheel_rate_right_radps[j] = rr / T;
   }
@@ -287,6 +292,23 @@ ConditionedRun ConditionRun(const RunLog& log, const RobotConfig& ref, const Ide
 }
 
 }  // namespace
+
+namespace ee {
+
+void ConditionedCurrents(const RunLog& log, const RobotConfig& ref, const IdentifyConfig& config,
+                         std::vector<double>* left, std::vector<double>* right) {
+  std::vector<double> il, ir;
+  HeldCurrents(log, ref.physical, config, &il, &ir);
+  const int n = static_cast<int>(log.size()), sp = std::max(1, config.wheel_difference_span);
+  left->assign(log.size(), 0.0);
+  right->assign(log.size(), 0.0);
+  for (int j = std::max(1, sp); j + sp < n && j + 1 < n; ++j) {
+    (*left)[static_cast<std::size_t>(j)] = HatAverage(il, j, sp);
+    (*right)[static_cast<std::size_t>(j)] = HatAverage(ir, j, sp);
+  }
+}
+
+}  // namespace ee
 
 std::vector<ConditionedRun> ConditionRuns(const std::vector<RunLog>& logs, const RobotConfig& ref,
                                           const IdentifyConfig& config) {

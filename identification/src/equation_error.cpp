@@ -69,11 +69,18 @@ std::vector<std::string> ExcitedOnlyByCorrections(const std::vector<ConditionedR
 
 }  // namespace
 
-ceres::Solver::Summary Solve(ceres::Problem* problem, const IdentifyConfig& config) {
+ceres::Solver::Summary Solve(const Built& b, const IdentifyConfig& config, bool normal_equations) {
+  if (normal_equations) return SolveNormalEquations(b, config);
   ceres::Solver::Options o = detail::SolverOptions(config.solver, config.solver.linear_solver);
   ceres::Solver::Summary s;
-  ceres::Solve(o, problem, &s);
+  ceres::Solve(o, b.problem.get(), &s);
   return s;
+}
+
+bool UsesInstruments(const std::vector<ConditionedRun>& runs, const IdentifyConfig& config) {
+  const bool any_reference = std::any_of(runs.begin(), runs.end(), [](const ConditionedRun& r) { return r.has_reference(); });
+  const bool any_swing = std::any_of(runs.begin(), runs.end(), [](const ConditionedRun& r) { return r.swing; });
+  return config.instruments == Instruments::kReference && (any_reference || any_swing);
 }
 
 FitState StartFit(const std::vector<ConditionedRun>& runs, const RobotConfig& reference, const IdentifyConfig& config) {
@@ -87,6 +94,8 @@ FitState StartFit(const std::vector<ConditionedRun>& runs, const RobotConfig& re
   st.offsets.assign(runs.size(), 0.0);
   RestartOffsets(runs, config, &st);
   st.estimator = "least squares";
+  st.normal_equations = config.solver.normal_equations && config.robust_loss == RobustLoss::kNone &&
+                        config.solver.linear_solver == ceres::DENSE_NORMAL_CHOLESKY && !UsesInstruments(runs, config);
   return st;
 }
 
@@ -96,7 +105,7 @@ void FitNoiseModel(const std::vector<ConditionedRun>& runs, const IdentifyConfig
   IdentifyConfig loose = config;
   loose.solver.function_tolerance = std::max(config.solver.function_tolerance, 1e-6);
   loose.solver.parameter_tolerance = std::max(config.solver.parameter_tolerance, 1e-6);
-  const ceres::Solver::Summary s1 = Solve(b1.problem.get(), loose);
+  const ceres::Solver::Summary s1 = Solve(b1, loose, st->normal_equations);
   if (!s1.IsSolutionUsable()) throw NotIdentifiable("the first equation-error pass failed: " + s1.message);
   st->iterations += SolverIterations(s1);
   for (std::size_t r = 0; r < runs.size(); ++r) {
@@ -157,10 +166,11 @@ void ModelSwingMeat(const std::vector<ConditionedRun>& runs, const IdentifyConfi
       SwingQuantizationMeat(st.table, at, st.offsets, runs, st.noise, st.problem.layout, rows) - info->swing_scores;
 }
 
-void LeastSquaresInformation(const std::vector<ConditionedRun>& runs, const IdentifyConfig& config, FitState* st) {
-  std::vector<double> r_ls;
-  detail::EvaluateOrdered(st->problem.problem.get(), st->problem.data_blocks, st->problem.parameters,
-                          config.solver.threads, &r_ls, &st->jacobian);
+namespace {
+
+// The information of st->problem from st->jacobian and its residuals r_ls at st->x.
+void InformationAtJacobian(const std::vector<ConditionedRun>& runs, const IdentifyConfig& config,
+                           const std::vector<double>& r_ls, FitState* st) {
   st->x_at_jacobian = st->x;
   st->offsets_at_jacobian = st->offsets;
   st->info_full = detail::ComputeInformation(st->jacobian, r_ls, st->problem.layout,
@@ -169,22 +179,85 @@ void LeastSquaresInformation(const std::vector<ConditionedRun>& runs, const Iden
   st->info = detail::Marginal(st->info_full, st->table.num_estimated());
 }
 
+// Whether the columns of these estimated parameters are zero in every row of st->jacobian (the
+// load's on load-free runs: they move no residual) and no swing offset is estimated beside them.
+bool DeadColumns(const std::vector<std::string>& names, const FitState& st) {
+  if (st.problem.parameters.size() != 1) return false;
+  std::vector<char> dead(static_cast<std::size_t>(st.jacobian.num_cols), 0);
+  for (int j = 0; j < st.table.num_estimated(); ++j) {
+    const auto& e = st.table.entries()[static_cast<std::size_t>(st.table.estimated()[static_cast<std::size_t>(j)])];
+    dead[static_cast<std::size_t>(j)] = std::find(names.begin(), names.end(), e.name) != names.end();
+  }
+  for (std::size_t q = 0; q < st.jacobian.values.size(); ++q)
+    if (dead[static_cast<std::size_t>(st.jacobian.cols[q])] && st.jacobian.values[q] != 0) return false;
+  return true;
+}
+
+// st->jacobian without the columns of the parameters FixParameters dropped (`kept`: the old
+// column of each new one).
+void DropColumns(const std::vector<int>& kept, FitState* st) {
+  ceres::CRSMatrix& J = st->jacobian;
+  std::vector<int> to(static_cast<std::size_t>(J.num_cols), -1);
+  for (std::size_t c = 0; c < kept.size(); ++c) to[static_cast<std::size_t>(kept[c])] = static_cast<int>(c);
+  std::size_t out = 0;
+  int row_start = 0;
+  for (int i = 0; i < J.num_rows; ++i) {
+    const int a = J.rows[static_cast<std::size_t>(i)], b = J.rows[static_cast<std::size_t>(i) + 1];
+    J.rows[static_cast<std::size_t>(i)] = row_start;
+    for (int q = a; q < b; ++q) {
+      const int c = to[static_cast<std::size_t>(J.cols[static_cast<std::size_t>(q)])];
+      if (c < 0) continue;
+      J.cols[out] = c;
+      J.values[out] = J.values[static_cast<std::size_t>(q)];
+      ++out;
+    }
+    row_start = static_cast<int>(out);
+  }
+  J.rows[static_cast<std::size_t>(J.num_rows)] = row_start;
+  J.cols.resize(out);
+  J.values.resize(out);
+  J.num_cols = static_cast<int>(kept.size());
+}
+
+}  // namespace
+
+void LeastSquaresInformation(const std::vector<ConditionedRun>& runs, const IdentifyConfig& config, FitState* st) {
+  detail::EvaluateOrdered(st->problem.problem.get(), st->problem.data_blocks, st->problem.parameters,
+                          config.solver.threads, &st->residuals_at_jacobian, &st->jacobian);
+  InformationAtJacobian(runs, config, st->residuals_at_jacobian, st);
+}
+
 void SolveLeastSquares(const std::vector<ConditionedRun>& runs, const std::vector<ConditionedRun>& by_reference,
                        const IdentifyConfig& config, FitState* st) {
   const bool any_reference = std::any_of(runs.begin(), runs.end(), [](const ConditionedRun& r) { return r.has_reference(); });
+  std::vector<int> kept;  // after a round that fixed only parameters with zero columns: the columns left
   for (int round = 0;; ++round) {
     st->problem = BuildOrThrow(runs, config, st);
-    st->summary = Solve(st->problem.problem.get(), config);
-    st->iterations += SolverIterations(st->summary);
-    if (!st->summary.IsSolutionUsable()) throw NotIdentifiable("the equation-error solve failed: " + st->summary.message);
+    if (kept.empty()) {
+      st->summary = Solve(st->problem, config, st->normal_equations);
+      st->iterations += SolverIterations(st->summary);
+      if (!st->summary.IsSolutionUsable()) throw NotIdentifiable("the equation-error solve failed: " + st->summary.message);
+      LeastSquaresInformation(runs, config, st);
+    } else {
+      // The fixed columns moved no residual: the solution of the others is the one at hand, and so
+      // are their Jacobian columns and the residuals.
+      DropColumns(kept, st);
+      InformationAtJacobian(runs, config, st->residuals_at_jacobian, st);
+      kept.clear();
+    }
     Eigen::VectorXd sv;
-    LeastSquaresInformation(runs, config, st);
     std::vector<std::string> fix =
         detail::Unidentifiable(st->info, st->x.data(), st->table, config.max_relative_std, &st->directions, &sv);
     st->singular_values = sv;
     if (fix.empty() && any_reference) fix = ExcitedOnlyByCorrections(by_reference, config, st);
     if (fix.empty()) return;
+    const bool dead = st->normal_equations && DeadColumns(fix, *st);
+    const ParamTable before = st->table;
     FixParameters(fix, runs, config, st);
+    if (dead)
+      for (int e : st->table.estimated())
+        kept.push_back(static_cast<int>(std::find(before.estimated().begin(), before.estimated().end(), e) -
+                                        before.estimated().begin()));
     if (round > 20) throw NotIdentifiable("identifiability analysis did not settle");
   }
 }
@@ -195,7 +268,7 @@ void SolveLeastSquares(const std::vector<ConditionedRun>& runs, const std::vecto
 void RespectLoadMassBound(const std::vector<ConditionedRun>& runs, const IdentifyConfig& config, FitState* st) {
   for (int attempt = 0; attempt < 3; ++attempt) {
     if (!detail::PutLoadMassOnItsBound(st->table, &st->x, st->problem.problem.get(), &st->bound_note)) break;
-    st->summary = Solve(st->problem.problem.get(), config);
+    st->summary = Solve(st->problem, config, st->normal_equations);
     if (!st->summary.IsSolutionUsable()) throw NotIdentifiable("the equation-error solve failed: " + st->summary.message);
     LeastSquaresInformation(runs, config, st);
   }
@@ -257,9 +330,7 @@ FitResult EstimateWith(const std::vector<ConditionedRun>& runs, const RobotConfi
   ee::FitState st = ee::StartFit(runs, reference, config);
   if (config.ar_order > 0) ee::FitNoiseModel(runs, config, &st);
   const std::vector<ConditionedRun> by_reference = ee::ReferenceRuns(runs);
-  const bool any_reference = std::any_of(runs.begin(), runs.end(), [](const ConditionedRun& r) { return r.has_reference(); });
-  const bool any_swing = std::any_of(runs.begin(), runs.end(), [](const ConditionedRun& r) { return r.swing; });
-  const bool use_instruments = config.instruments == Instruments::kReference && (any_reference || any_swing);
+  const bool use_instruments = ee::UsesInstruments(runs, config);
   for (int pass = 0;; ++pass) {
     st.bound_note.clear();
     st.chord_instruments = ceres::CRSMatrix();

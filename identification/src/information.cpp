@@ -21,6 +21,7 @@ void EvaluateOrdered(ceres::Problem* problem, const std::vector<ceres::ResidualB
 void EvaluateOrdered(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks,
                      const std::vector<double*>& parameters, int threads, std::vector<double>* residuals,
                      ceres::CRSMatrix* jacobian) {
+  if (EvaluateDirect(problem, blocks, parameters, threads, residuals, jacobian)) return;
   std::vector<ceres::ResidualBlockId> all, order(blocks);
   problem->GetResidualBlocks(&all);
   const std::set<ceres::ResidualBlockId> data(blocks.begin(), blocks.end());

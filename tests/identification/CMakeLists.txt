@@ -5,7 +5,8 @@ wmrid_test(test_identification
     test_output_error.cpp
     test_inverse_fisher.cpp
     test_estimator_stages.cpp
-  DEPS wmrid::identification wmrid::control Ceres::ceres wmrid::identification_internal)
+    test_normal_equations.cpp
+  DEPS wmrid::identification wmrid::control wmrid::datasets Ceres::ceres wmrid::identification_internal)
 wmrid_test(test_cli_identify
   SOURCES
     test_cli_identify.cpp

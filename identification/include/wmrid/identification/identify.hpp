@@ -114,6 +114,10 @@ struct SolverConfig {
   double gradient_tolerance = 1e-12;
   double parameter_tolerance = 1e-10;
   ceres::LinearSolverType linear_solver = ceres::DENSE_NORMAL_CHOLESKY;  // equation error: DENSE_QR or this
+  // Equation-error least squares with DENSE_NORMAL_CHOLESKY, no robust loss and no instrumental
+  // refinement: Levenberg-Marquardt on J'J and J'r accumulated per residual block across the
+  // threads (true), or Ceres's solver (false).
+  bool normal_equations = true;
 };
 
 // Output error with multiple shooting (output_error.hpp explains each field's role).

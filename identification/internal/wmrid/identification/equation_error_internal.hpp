@@ -120,6 +120,11 @@ Eigen::MatrixXd SwingQuantizationMeat(const ParamTable& table, const std::vector
                                       const std::vector<RunNoise>& noise,
                                       const std::vector<detail::BlockLayout>& layout, const ceres::CRSMatrix& Z);
 
+// The conditioned currents of a log alone (ConditionedRun::current_left_A, current_right_A, the
+// same values): what a change of the amplifier lines moves (condition_runs.cpp).
+void ConditionedCurrents(const RunLog& log, const RobotConfig& ref, const IdentifyConfig& config,
+                         std::vector<double>* left, std::vector<double>* right);
+
 // The whole series of raw residuals (NaN where unused) whitened by its AR model.
 std::vector<double> WhitenAll(const std::vector<double>& raw, const ChannelNoise& nz);
 
@@ -142,8 +147,13 @@ struct FitState {
   detail::Information info_full, info;  // at the least-squares estimate: all columns; x alone
   ceres::CRSMatrix jacobian;            // of `problem` at x_at_jacobian and offsets_at_jacobian
   std::vector<double> x_at_jacobian, offsets_at_jacobian;
+  std::vector<double> residuals_at_jacobian;  // of `problem` there
   Eigen::MatrixXd cov_full, cov;        // covariance of all columns; of x
   std::string estimator, bound_note;
+  // Least squares by SolveNormalEquations: without a robust loss, with the normal-equations solver
+  // asked for (solver.normal_equations, DENSE_NORMAL_CHOLESKY) and no instrumental refinement,
+  // whose chord steps start from Ceres's least-squares estimate (the goldens hold its iterations).
+  bool normal_equations = false;
   // The instrumental-variables refinement's instruments Z (rows as `jacobian`'s) and G^-1, G = Z'J
   // at the refined estimate, where it gave the estimate (CalibrationSensitivity's Newton step on
   // Z'r = 0). Unset (no rows) where least squares gave it.
@@ -190,7 +200,17 @@ FitResult AssembleFit(const std::vector<ConditionedRun>& runs, const RobotConfig
                       const IdentifyConfig& config, const FitState& st);
 
 // Helpers of the stages.
-ceres::Solver::Summary Solve(ceres::Problem* problem, const IdentifyConfig& config);
+// The least-squares solve of a built problem: by the normal equations accumulated per residual
+// block (SolveNormalEquations) where `normal_equations`, else by Ceres.
+ceres::Solver::Summary Solve(const Built& b, const IdentifyConfig& config, bool normal_equations);
+// Levenberg-Marquardt on J'J and J'r accumulated per residual block on config.solver.threads
+// threads, in the blocks' order (equation_error_normal.cpp). A failed summary where a block has a
+// loss function (NormalEquationsApply: whether none has).
+ceres::Solver::Summary SolveNormalEquations(const Built& b, const IdentifyConfig& config);
+bool NormalEquationsApply(const Built& b);
+// Whether the fit refines its least squares by instrumental variables (config.instruments, and
+// runs with references or a swing to instrument).
+bool UsesInstruments(const std::vector<ConditionedRun>& runs, const IdentifyConfig& config);
 // The swing rows' part of info's meat from the swing encoder's quantization (SwingQuantizationMeat)
 // in place of their scores' kernel estimate; `rows` are J's or the instruments', `at` the
 // parameters. No change with hac_lags 0 or swing_covariance: kernel.

@@ -58,6 +58,12 @@ void EvaluateOrdered(ceres::Problem* problem, const std::vector<ceres::ResidualB
 void EvaluateOrdered(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks,
                      const std::vector<double*>& parameters, int threads, std::vector<double>* residuals,
                      ceres::CRSMatrix* jacobian);
+// What EvaluateOrdered gives, evaluated by the residual blocks' cost functions directly on
+// `threads` threads, the same values (equation_error_normal.cpp); false (outputs untouched) where
+// Ceres must evaluate: a loss function, a manifold, a constant parameter block, a block that fails.
+bool EvaluateDirect(ceres::Problem* problem, const std::vector<ceres::ResidualBlockId>& blocks,
+                    const std::vector<double*>& parameters, int threads, std::vector<double>* residuals,
+                    ceres::CRSMatrix* jacobian);
 
 // What the Jacobian at the solution says about the parameter block x: the Fisher information
 // F = J'J of every residual block (data and priors, with the loss applied), and the "meat" of the
