@@ -26,6 +26,29 @@ work=$(mktemp -d)
 if [ -n "${KEEP:-}" ]; then echo "peer-ratio: inputs and outputs kept in $work"; else trap 'rm -rf "$work"' EXIT; fi
 
 "$WMRID" calibrate all --dir datasets/concic3/calibration --out "$work/cal.yaml" >/dev/null 2>&1
+
+# The peer reads the parameter schema from before the robot descriptions: the nominal model in it
+# (bench/peer-nominal-old-schema.yaml, checked here to convert to the shipped model value for
+# value) and the calibration's drive constants under its key 'drive' (wmrid writes 'drives').
+PEER_NOMINAL=bench/peer-nominal-old-schema.yaml
+"$WMRID" convert-params --in "$PEER_NOMINAL" --out "$work/nominal-converted.yaml" >/dev/null
+"$PY" - "$work/nominal-converted.yaml" datasets/concic3/nominal.yaml "$work/cal.yaml" "$work/peer-cal.json" <<'PYEOF'
+import json, sys, yaml
+def read(path):
+    text = open(path).read()
+    return yaml.safe_load(text.split("\n", 1)[1] if text.startswith("%YAML") else text)
+def same(a, b):
+    if isinstance(a, dict):
+        return isinstance(b, dict) and a.keys() == b.keys() and all(same(a[k], b[k]) for k in a)
+    if isinstance(a, list):
+        return isinstance(b, list) and len(a) == len(b) and all(same(u, v) for u, v in zip(a, b))
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)):
+        return float(a) == float(b)
+    return a == b
+if not same(read(sys.argv[1]), read(sys.argv[2])):
+    sys.exit("peer-ratio: bench/peer-nominal-old-schema.yaml is not datasets/concic3/nominal.yaml in the old schema")
+json.dump({"drive": read(sys.argv[3])["drives"]}, open(sys.argv[4], "w"))
+PYEOF
 sed 's/^\(instruments:\).*/\1 { type: none }/' datasets/concic3/identify.yaml > "$work/ls.yaml"
 grep -q '^instruments: { type: none }' "$work/ls.yaml" || { echo "peer-ratio: cannot set instruments: none" >&2; exit 2; }
 
@@ -87,7 +110,7 @@ PYEOF
 
 echo "peer-ratio: $(nproc) cores, $(uname -m), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1-3 /proc/loadavg)"
 common=(--params datasets/concic3/nominal.yaml --calibration "$work/cal.yaml" --log-dir datasets/concic3/runs)
-peer_common=(--params datasets/concic3/nominal.yaml --calibration "$work/cal.yaml" --log-dir datasets/concic3/runs)
+peer_common=(--params "$PEER_NOMINAL" --calibration "$work/peer-cal.json" --log-dir datasets/concic3/runs)
 COMPARE=1 workload shipped-ls -- "${common[@]}" --config "$work/ls.yaml" -- "${peer_common[@]}"
 COMPARE=0 workload shipped -- "${common[@]}" -- "${peer_common[@]}"
 
@@ -109,6 +132,6 @@ PYEOF
   "$WMRID" simulate --params "$work/truth100.yaml" --commands "$work/commands$m.csv" --log "$work/run$m.csv" --seed 7 --no-load >/dev/null
   COMPARE=1 FREE_FROM_WMRID=0,1,2,3 workload "long-$m" -- --params "$work/nominal100.yaml" --calibration "$work/cal.yaml" \
       --log "$work/run$m.csv" --config "$work/long.yaml" -- \
-      --params datasets/concic3/nominal.yaml --calibration "$work/cal.yaml" --period 0.01 --span 30 \
+      --params "$PEER_NOMINAL" --calibration "$work/peer-cal.json" --period 0.01 --span 30 \
       --log "$work/run$m.csv"
 done
