@@ -1,8 +1,6 @@
 // wmrid identify: logged runs -> identified parameter file (+ std), JSON summary, text report, plots.
 // Parses the options, reads the files through datasets/, calls id::Identify, prints and writes.
 #include <algorithm>
-#include <charconv>
-#include <cstdlib>
 #include <filesystem>
 #include <set>
 
@@ -19,6 +17,7 @@
 #include "wmrid/identification/pipeline.hpp"
 #include "wmrid/identification/robot_config.hpp"
 #include "wmrid/identification/robot_identify.hpp"
+#include "wmrid/identification/solver_threads.hpp"
 #include "wmrid/report/identification_report.hpp"
 
 namespace wmrid::app {
@@ -32,22 +31,6 @@ struct IdentifyArgs {
   bool json = false, validate = false;
   int threads = 0;  // --threads; 0: WMRID_THREADS, else the config's solver.threads
 };
-
-// The solver's thread count: --threads, else the environment's WMRID_THREADS, else the config's.
-void ApplyThreads(const IdentifyArgs& a, id::IdentifyConfig* config) {
-  if (a.threads > 0) {
-    config->solver.threads = a.threads;
-    return;
-  }
-  const char* env = std::getenv("WMRID_THREADS");
-  if (env == nullptr || *env == 0) return;
-  const std::string text(env);
-  int v = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (ec != std::errc() || end != text.data() + text.size() || v < 1 || v > 256)
-    throw BadArgument("WMRID_THREADS=" + text + ": the solver's thread count must be an integer from 1 to 256");
-  config->solver.threads = v;
-}
 
 std::vector<std::string> CollectLogs(const IdentifyArgs& a) { return CollectRunLogs(a.logs, a.log_dir, a.hold_out); }
 
@@ -78,7 +61,7 @@ id::IdentifyRequest ReadRequest(const IdentifyArgs& a) {
   rq.config = a.config.empty() ? id::DefaultConfig() : id::ReadIdentifyConfig(a.config);
   if (!a.current.empty()) rq.config.current = a.current == "dac" ? id::CurrentSource::kDac : id::CurrentSource::kReadback;
   rq.config_name = a.config.empty() ? "default config" : a.config;
-  ApplyThreads(a, &rq.config);
+  rq.config.solver.threads = a.threads > 0 ? a.threads : id::SolverThreadsFromEnvironment(rq.config.solver.threads);
   rq.method = a.method == "output-error" ? id::Method::kOutputError : id::Method::kEquationError;
   rq.validate = a.validate || !a.report.empty();
   rq.sources = {a.params, a.calibration, a.config};

@@ -27,6 +27,7 @@ wmrid_layer(NAME identification
     src/equation_error_rows_double.cpp
     src/equation_error_rows_jet.cpp
     src/equation_error_rows_jet4.cpp
+    src/solver_threads.cpp
     src/swing_instruments.cpp
     src/output_error.cpp
     src/output_error_noise.cpp

@@ -3,6 +3,7 @@
 // the key or line, a standing-still log exit 3, and neither writes any output.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -205,6 +206,27 @@ TEST_F(CliIdentify, BadInputExit2NamesFileAndWritesNothing) {
   EXPECT_NE(r.err.find("parameters[1].name"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("body.colour"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d / "id.yaml"));
+}
+
+// The solver's threads from --threads or WMRID_THREADS: the same parameter file either way (the
+// least squares adds its per-block sums in the blocks' order); a bad WMRID_THREADS is exit 2
+// naming the variable, nothing written.
+TEST_F(CliIdentify, ThreadCountFromOptionOrEnvironment) {
+  const fs::path d = ScratchDir("identify_threads");
+  const std::string fit = Base() + " --log-dir " + F("runs") + " --config " + (d / "ls.yaml").string();
+  WriteText(d / "ls.yaml", "instruments: { type: none }\n");
+  const auto one = RunWmrid(fit + " --threads 1 --out " + (d / "one.yaml").string());
+  ASSERT_EQ(one.status, 0) << one.err;
+  ::setenv("WMRID_THREADS", "2", 1);
+  const auto two = RunWmrid(fit + " --out " + (d / "two.yaml").string());
+  EXPECT_EQ(two.status, 0) << two.err;
+  EXPECT_EQ(test::Slurp((d / "one.yaml").string()), test::Slurp((d / "two.yaml").string()));
+  ::setenv("WMRID_THREADS", "two", 1);
+  const auto bad = RunWmrid(fit + " --out " + (d / "bad.yaml").string());
+  ::unsetenv("WMRID_THREADS");
+  EXPECT_EQ(bad.status, 2) << bad.err;
+  EXPECT_NE(bad.err.find("WMRID_THREADS=two"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(d / "bad.yaml"));
 }
 
 TEST_F(CliIdentify, ReadbackCurrentIsSaid) {
