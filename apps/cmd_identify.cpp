@@ -17,6 +17,7 @@
 #include "wmrid/identification/pipeline.hpp"
 #include "wmrid/identification/robot_config.hpp"
 #include "wmrid/identification/robot_identify.hpp"
+#include "wmrid/identification/solver_threads.hpp"
 #include "wmrid/report/identification_report.hpp"
 
 namespace wmrid::app {
@@ -28,6 +29,7 @@ struct IdentifyArgs {
   std::string params, calibration, log_dir, method = "equation-error", config, current, out, report, robot;
   std::vector<std::string> logs, hold_out;
   bool json = false, validate = false;
+  int threads = 0;  // --threads; 0: WMRID_THREADS, else the config's solver.threads
 };
 
 std::vector<std::string> CollectLogs(const IdentifyArgs& a) { return CollectRunLogs(a.logs, a.log_dir, a.hold_out); }
@@ -59,6 +61,7 @@ id::IdentifyRequest ReadRequest(const IdentifyArgs& a) {
   rq.config = a.config.empty() ? id::DefaultConfig() : id::ReadIdentifyConfig(a.config);
   if (!a.current.empty()) rq.config.current = a.current == "dac" ? id::CurrentSource::kDac : id::CurrentSource::kReadback;
   rq.config_name = a.config.empty() ? "default config" : a.config;
+  rq.config.solver.threads = a.threads > 0 ? a.threads : id::SolverThreadsFromEnvironment(rq.config.solver.threads);
   rq.method = a.method == "output-error" ? id::Method::kOutputError : id::Method::kEquationError;
   rq.validate = a.validate || !a.report.empty();
   rq.sources = {a.params, a.calibration, a.config};
@@ -172,6 +175,9 @@ void AddIdentifyCommand(CLI::App& app) {
   sub->add_option("--report", args->report, "folder for identification.json, identification.txt and PNG plots (validates)");
   sub->add_flag("--validate", args->validate,
                 "simulate every run under its logged DAC input and report the fit % (--report implies it)");
+  sub->add_option("--threads", args->threads,
+                  "solver threads (default: the environment variable WMRID_THREADS, else the config's solver.threads)")
+      ->check(CLI::Range(1, 256));
   sub->add_flag("--json", args->json, "print the JSON summary on stdout (text goes to stderr)");
   sub->add_option("--robot", args->robot,
                   "robot description (datasets/robots/*.yaml): identify it from its --log run logs (with its "

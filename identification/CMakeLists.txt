@@ -22,10 +22,12 @@ wmrid_layer(NAME identification
     src/condition_runs.cpp
     src/equation_error.cpp
     src/equation_error_noise.cpp
+    src/equation_error_normal.cpp
     src/equation_error_problem.cpp
     src/equation_error_rows_double.cpp
     src/equation_error_rows_jet.cpp
     src/equation_error_rows_jet4.cpp
+    src/solver_threads.cpp
     src/swing_instruments.cpp
     src/output_error.cpp
     src/output_error_noise.cpp
