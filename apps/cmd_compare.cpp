@@ -1,10 +1,7 @@
 // wmrid compare: re-score PD / FF / CT from "before" and "after" parameters against the oracle (the
 // plant's own), same plant, same seeds; --robot: on descriptions (control/robot_control.hpp).
-#include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <optional>
-#include <sstream>
 
 #include "common.hpp"
 #include "option_checks.hpp"

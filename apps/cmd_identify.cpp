@@ -175,9 +175,8 @@ void AddIdentifyCommand(CLI::App& app) {
   sub->add_option("--report", args->report, "folder for identification.json, identification.txt and PNG plots (validates)");
   sub->add_flag("--validate", args->validate,
                 "simulate every run under its logged DAC input and report the fit % (--report implies it)");
-  sub->add_option("--threads", args->threads,
-                  "solver threads (default: the environment variable WMRID_THREADS, else the config's solver.threads)")
-      ->check(CLI::Range(1, 256));
+  sub->add_option("--threads", args->threads, "solver threads (default: the environment variable WMRID_THREADS, "
+                  "else the config's solver.threads)")->check(CLI::Range(1, 256));
   sub->add_flag("--json", args->json, "print the JSON summary on stdout (text goes to stderr)");
   sub->add_option("--robot", args->robot,
                   "robot description (datasets/robots/*.yaml): identify it from its --log run logs (with its "
