@@ -20,6 +20,7 @@ target_include_directories(wmrid_bench_robot_identify PRIVATE ${PROJECT_SOURCE_D
 wmrid_set_warnings(wmrid_bench_robot_identify)
 add_executable(wmrid_bench_robot bench_robot.cpp)
 target_link_libraries(wmrid_bench_robot PRIVATE wmrid::models wmrid::datasets benchmark::benchmark)
+target_include_directories(wmrid_bench_robot PRIVATE ${PROJECT_SOURCE_DIR}/tests/control)  # sine_excitation.hpp
 wmrid_set_warnings(wmrid_bench_robot)
 add_executable(wmrid_bench_base_parameters bench_base_parameters.cpp)
 target_link_libraries(wmrid_bench_base_parameters PRIVATE wmrid::identification wmrid::datasets benchmark::benchmark)

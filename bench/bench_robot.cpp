@@ -12,6 +12,7 @@
 
 #include "wmrid/datasets/robot_description.hpp"
 #include "wmrid/datasets/shipped_robots.hpp"
+#include "sine_excitation.hpp"
 #include "wmrid/models/robot/assembly.hpp"
 #include "wmrid/models/robot/simulate.hpp"
 
@@ -101,11 +102,7 @@ void BM_Simulate30s(benchmark::State& state, const std::string& name) {
     std::vector<double> dac(m.n_motors);
     for (int k = 0; k < 300; ++k) {
       const double t = 0.1 * k;
-      for (int mo = 0; mo < m.n_motors; ++mo) {
-        const bool steer = f.model.drive_names[mo].find("steer") != std::string::npos;
-        const bool left = f.model.drive_names[mo].find("left") != std::string::npos;
-        dac[mo] = steer ? 0.3 * std::sin(0.5 * t) : 4.0 * std::sin(0.2 * t) + (left ? 0.5 : -0.5) * std::sin(0.5 * t);
-      }
+      wmrid::testing::SineExcitationDac(f.model, t, &dac);
       auto info = sim.Step(dac);
       benchmark::DoNotOptimize(info);
     }

@@ -24,19 +24,6 @@ robot::Rates<double> UnitRates(const robot::RobotModel<double>& model, const rob
   return robot::ConfigurationRates(model, q, e);
 }
 
-ErrorIndex Index(const std::vector<double>& e, std::size_t first) {
-  ErrorIndex out;
-  if (e.size() <= first) return out;
-  double sum = 0;
-  for (std::size_t i = first; i < e.size(); ++i) {
-    sum += e[i] * e[i];
-    out.max = std::max(out.max, std::abs(e[i]));
-  }
-  out.rms = std::sqrt(sum / static_cast<double>(e.size() - first));
-  out.ss = std::abs(e.back());
-  return out;
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -267,11 +254,11 @@ RobotScore ScoreRobotRun(const robot::RobotModel<double>& plant, const RobotRefe
     s_prev = s, psi_prev = psi, sd_prev = d.s_m, psid_prev = d.psi_rad;
   }
   RobotScore out;
-  out.indices.path_length_m = Index(es, 0);
-  out.indices.forward_speed_mps = Index(ev, 1);
-  out.indices.heading_rad = Index(epsi, 0);
-  out.indices.yaw_rate_radps = Index(er, 1);
-  out.position_m = Index(ep, 0);
+  out.indices.path_length_m = ErrorIndexOf(es, 0);
+  out.indices.forward_speed_mps = ErrorIndexOf(ev, 1);
+  out.indices.heading_rad = ErrorIndexOf(epsi, 0);
+  out.indices.yaw_rate_radps = ErrorIndexOf(er, 1);
+  out.position_m = ErrorIndexOf(ep, 0);
   return out;
 }
 

@@ -9,9 +9,8 @@
 #include "wmrid/datasets/csv.hpp"
 
 namespace wmrid {
-namespace {
 
-ErrorIndex Index(const std::vector<double>& e, std::size_t first) {
+ErrorIndex ErrorIndexOf(const std::vector<double>& e, std::size_t first) {
   ErrorIndex out;
   if (e.size() <= first) return out;
   double sum = 0;
@@ -23,8 +22,6 @@ ErrorIndex Index(const std::vector<double>& e, std::size_t first) {
   out.ss = std::abs(e.back());
   return out;
 }
-
-}  // namespace
 
 DeadReckoning DeadReckon(const RunLog& log, double r, double b) {
   if (!(r > 0) || !(b > 0)) throw std::invalid_argument("DeadReckon: wheel radius and half track must be > 0");
@@ -90,10 +87,10 @@ TrackingIndices ScoreRun(const RunLog& log, double r, double b, const Reference*
     }
   }
   TrackingIndices out;
-  out.path_length_m = Index(es, 0);
-  out.heading_rad = Index(epsi, 0);
-  out.forward_speed_mps = Index(eu1, 1);
-  out.yaw_rate_radps = Index(eu6, 1);
+  out.path_length_m = ErrorIndexOf(es, 0);
+  out.heading_rad = ErrorIndexOf(epsi, 0);
+  out.forward_speed_mps = ErrorIndexOf(eu1, 1);
+  out.yaw_rate_radps = ErrorIndexOf(eu6, 1);
   return out;
 }
 

@@ -12,6 +12,7 @@
 
 #include "cli_util.hpp"
 #include "wmrid/datasets/shipped_robots.hpp"
+#include "sine_excitation.hpp"
 #include "wmrid/control/robot_jobs.hpp"
 #include "wmrid/datasets/error.hpp"
 #include "wmrid/datasets/robot_log.hpp"
@@ -224,11 +225,7 @@ TEST(SimulateRobot, DefaultIntegrationAgainstATightReference) {
     std::vector<double> dac(m.n_motors);
     for (int k = 0; k < 300; ++k) {
       const double t = 0.1 * k;
-      for (int mo = 0; mo < m.n_motors; ++mo) {
-        const bool steer = f.model.drive_names[mo].find("steer") != std::string::npos;
-        const bool left = f.model.drive_names[mo].find("left") != std::string::npos;
-        dac[mo] = steer ? 0.3 * std::sin(0.5 * t) : 4.0 * std::sin(0.2 * t) + (left ? 0.5 : -0.5) * std::sin(0.5 * t);
-      }
+      wmrid::testing::SineExcitationDac(f.model, t, &dac);
       fast.Step(dac);
       ref.Step(dac);
       const robot::SimState &a = fast.state(), &b = ref.state();

@@ -24,6 +24,9 @@ struct ErrorIndex {
   double ss = 0;
 };
 
+// RMS and max of |e[first..]| and the steady-state |e.back()| (all 0 when e has no row from first on).
+ErrorIndex ErrorIndexOf(const std::vector<double>& e, std::size_t first);
+
 struct TrackingIndices {
   ErrorIndex path_length_m, forward_speed_mps, heading_rad, yaw_rate_radps;
 };
